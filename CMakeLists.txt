@@ -1,0 +1,31 @@
+cmake_minimum_required(VERSION 3.25)
+project(rths VERSION 0.1.0 LANGUAGES CXX)
+
+# rths: tool chain for real-time hybrid simulation (RTHS).
+#   firmware/       allocation-free controller library (depends on Eigen and hal/ interfaces only)
+#   hal/            hardware abstraction (interfaces + Linux SocketCAN)
+#   host_sim/       actuator-node simulator and offline test emulation
+#   analysis_tool/  rths-analyze: critical time delay, loci, sweeps, limit artifact
+#   tests/          CppUTest unit tests (ctest), HIL tests
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RTHS_WERROR "Treat compiler warnings as errors" OFF)
+option(RTHS_BUILD_TESTS "Build the unit tests" ON)
+option(RTHS_BUILD_BENCHMARKS "Build the benchmark harnesses" ON)
+
+include(cmake/Warnings.cmake)
+include(cmake/Dependencies.cmake)
+
+add_subdirectory(firmware)
+add_subdirectory(analysis_tool)
+
+if(RTHS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

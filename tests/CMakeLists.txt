@@ -1,0 +1,26 @@
+# Unit tests: one CppUTest executable; ctest runs each TEST_GROUP as its own test so the
+# counts show per group. New test files: tests/unit/test_*.cpp (picked up automatically).
+file(GLOB RTHS_UNIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+
+add_executable(rths_unit_tests unit/main.cpp ${RTHS_UNIT_TEST_SOURCES})
+target_link_libraries(rths_unit_tests PRIVATE rths_analysis rths_firmware PkgConfig::CPPUTEST rths_warnings)
+target_compile_definitions(rths_unit_tests PRIVATE
+  RTHS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RTHS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  RTHS_ANALYZE_EXE="$<TARGET_FILE:rths-analyze>")
+add_dependencies(rths_unit_tests rths-analyze)
+
+# Register one ctest test per TEST_GROUP found in the sources.
+set(_groups "")
+foreach(src IN LISTS RTHS_UNIT_TEST_SOURCES)
+  file(STRINGS ${src} _lines REGEX "^TEST_GROUP(_BASE)?\\(")
+  foreach(line IN LISTS _lines)
+    string(REGEX REPLACE "^TEST_GROUP(_BASE)?\\(([A-Za-z0-9_]+).*" "\\2" g "${line}")
+    list(APPEND _groups ${g})
+  endforeach()
+endforeach()
+list(REMOVE_DUPLICATES _groups)
+foreach(g IN LISTS _groups)
+  add_test(NAME unit.${g} COMMAND rths_unit_tests -sg ${g})
+  set_tests_properties(unit.${g} PROPERTIES LABELS unit WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
