@@ -7,6 +7,7 @@ target_link_libraries(rths_unit_tests PRIVATE rths_analysis rths_firmware PkgCon
 target_compile_definitions(rths_unit_tests PRIVATE
   RTHS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RTHS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  RTHS_GENERATED_INCLUDE_DIR="${CMAKE_BINARY_DIR}/generated"
   RTHS_ANALYZE_EXE="$<TARGET_FILE:rths-analyze>")
 add_dependencies(rths_unit_tests rths-analyze)
 

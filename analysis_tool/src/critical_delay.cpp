@@ -1,0 +1,184 @@
+#include "critical_delay.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace rths::analysis {
+namespace {
+
+struct TMatrices {
+  Eigen::MatrixXcd T, dT_dsigma, dT_dtau;
+};
+
+TMatrices characteristic(const LoopModel& L, const DelayModel& d, cd sigma, double tau) {
+  const DelayValue h = evaluate_delay(d, sigma, tau);
+  const Eigen::MatrixXcd U = L.U.cast<cd>();
+  const Eigen::MatrixXcd R = eval_R(L, sigma);
+  const Eigen::MatrixXcd UR = U * R;
+  TMatrices t;
+  t.T = eval_P(L, sigma) + h.h * UR;
+  t.dT_dsigma = L.P1.cast<cd>() + (2.0 * sigma) * L.P2.cast<cd>() + h.dh_dsigma * UR +
+                h.h * (U * L.R1.cast<cd>());
+  t.dT_dtau = h.dh_dtau * UR;
+  return t;
+}
+
+// Scale of the pole positions: the largest natural frequency (continuous) or 1 (discrete).
+double pole_scale(const LoopModel& L) {
+  if (L.domain == Domain::discrete) return 1.0;
+  double s = 0.0;
+  for (const cd& p : undelayed_poles(L)) s = std::max(s, std::abs(p));
+  return std::max(s, 1e-12);
+}
+
+// Newton on det T(., tau): sigma <- sigma - 1 / tr(T^{-1} dT/dsigma).
+bool newton_root(const LoopModel& L, const DelayModel& d, cd& sigma, double tau, double scale) {
+  for (int it = 0; it < 25; ++it) {
+    const TMatrices t = characteristic(L, d, sigma, tau);
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(t.T);
+    const cd tr = lu.solve(t.dT_dsigma).trace();
+    if (!std::isfinite(tr.real()) || !std::isfinite(tr.imag())) return true;  // exactly singular: on the root
+    if (std::abs(tr) == 0.0) return false;
+    const cd step = -1.0 / tr;
+    sigma += step;
+    if (!std::isfinite(sigma.real()) || std::abs(sigma) > 1e6 * scale) return false;
+    if (std::abs(step) < 1e-13 * std::max(scale, std::abs(sigma))) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+const char* to_string(CrossingDirection d) {
+  switch (d) {
+    case CrossingDirection::destabilising: return "destabilising";
+    case CrossingDirection::stabilising: return "stabilising";
+    case CrossingDirection::tangent: return "tangent";
+  }
+  return "?";
+}
+
+cd root_sensitivity(const LoopModel& L, const DelayModel& d, cd sigma, double tau) {
+  const TMatrices t = characteristic(L, d, sigma, tau);
+  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(t.T, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Index last = t.T.cols() - 1;
+  const Eigen::VectorXcd v = svd.matrixV().col(last);
+  const Eigen::VectorXcd w = svd.matrixU().col(last);
+  const cd num = w.dot(t.dT_dtau * v);   // dot() conjugates w
+  const cd den = w.dot(t.dT_dsigma * v);
+  return -num / den;
+}
+
+std::optional<cd> continue_root(const LoopModel& L, const DelayModel& d, cd sigma, double tau_from,
+                                double tau_to) {
+  const double scale = pole_scale(L);
+  const double span = tau_to - tau_from;
+  double tau = tau_from;
+  double step = span / 40.0;
+  const double min_step = std::abs(span) * 1e-7;
+  while ((span > 0.0 && tau < tau_to) || (span < 0.0 && tau > tau_to)) {
+    double next = tau + step;
+    if ((span > 0.0 && next > tau_to) || (span < 0.0 && next < tau_to)) next = tau_to;
+    cd trial = sigma + root_sensitivity(L, d, sigma, tau) * (next - tau);  // Euler predictor
+    const double jump_limit = 0.2 * std::max(std::abs(sigma), 0.05 * scale);
+    if (newton_root(L, d, trial, next, scale) && std::abs(trial - sigma) < jump_limit) {
+      sigma = trial;
+      tau = next;
+      if (std::abs(step) < std::abs(span) / 40.0) step *= 1.5;
+    } else {
+      step *= 0.5;
+      if (std::abs(step) < min_step) return std::nullopt;
+    }
+  }
+  return sigma;
+}
+
+double pole_frequency(const LoopModel& L, cd sigma) {
+  if (L.domain == Domain::continuous) return std::abs(sigma);
+  return std::abs(std::log(sigma)) / L.dt_s;
+}
+
+double equivalent_damping(const LoopModel& L, cd sigma) {
+  if (L.domain == Domain::continuous) return -sigma.real() / std::abs(sigma);
+  const double lr = std::log(std::abs(sigma)), th = std::arg(sigma);
+  return -lr / std::sqrt(lr * lr + th * th);
+}
+
+std::vector<cd> inherent_mode_poles(const LoopModel& L) {
+  std::vector<cd> poles;
+  for (const cd& p : undelayed_poles(L))
+    if (p.imag() > 0.0) poles.push_back(p);
+  std::sort(poles.begin(), poles.end(),
+            [&](cd a, cd b) { return pole_frequency(L, a) < pole_frequency(L, b); });
+  return poles;
+}
+
+int inherent_mode_of(const LoopModel& L, cd sigma, double* mode_hz) {
+  const std::vector<cd> poles = inherent_mode_poles(L);
+  int best = 0;
+  double best_dist = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < poles.size(); ++i) {
+    const double dist = std::abs(poles[i] - sigma);
+    if (dist < best_dist) {
+      best_dist = dist;
+      best = static_cast<int>(i) + 1;
+    }
+  }
+  if (best == 0 || best_dist > 1e-4 * std::abs(poles[static_cast<std::size_t>(best - 1)])) return 0;
+  if (mode_hz != nullptr)
+    *mode_hz = pole_frequency(L, poles[static_cast<std::size_t>(best - 1)]) / (2.0 * 3.14159265358979323846);
+  return best;
+}
+
+CriticalDelayResult critical_delay(const FrameMatrices& f, const DelayModel& method, double lambda,
+                                   const CriticalDelayOptions& opt) {
+  CriticalDelayResult res;
+  res.method = method;
+  res.lambda = lambda;
+  const LoopModel L =
+      method.domain == Domain::continuous ? continuous_loop(f) : discrete_loop(f, method.dt_s, lambda);
+
+  for (const cd& p : undelayed_poles(L)) {
+    const bool unstable = L.domain == Domain::continuous ? p.real() >= 0.0 : std::abs(p) >= 1.0;
+    if (unstable) {
+      res.unstable_without_delay = true;
+      res.found = true;
+      return res;  // tau_cr = 0
+    }
+  }
+
+  for (const BoundaryCrossing& x : boundary_crossings(L)) {
+    for (double tau : delays_for_phase(method, x.omega, x.phase, opt.tau_max_s)) {
+      DelayCrossing c;
+      c.tau_s = tau;
+      c.omega_rad_s = x.omega;
+      c.sigma = x.sigma;
+      const cd ds = root_sensitivity(L, method, x.sigma, tau);
+      c.rate = L.domain == Domain::continuous ? ds.real() : (std::conj(x.sigma) * ds).real() / std::abs(x.sigma);
+      const double tol = 1e-9 * std::abs(ds);
+      c.direction = c.rate > tol    ? CrossingDirection::destabilising
+                    : c.rate < -tol ? CrossingDirection::stabilising
+                                    : CrossingDirection::tangent;
+      res.crossings.push_back(c);
+    }
+  }
+  std::sort(res.crossings.begin(), res.crossings.end(),
+            [](const DelayCrossing& a, const DelayCrossing& b) { return a.tau_s < b.tau_s; });
+  if (res.crossings.empty()) return res;
+
+  const DelayCrossing& first = res.crossings.front();
+  res.found = true;
+  res.tau_cr_s = first.tau_s;
+  res.omega_cr_rad_s = first.omega_rad_s;
+  res.direction = first.direction;
+  res.rate = first.rate;
+  if (opt.trace_mode) {
+    if (const auto origin = continue_root(L, method, first.sigma, first.tau_s, 0.0))
+      res.critical_mode = inherent_mode_of(L, *origin, &res.critical_mode_hz);
+  }
+  return res;
+}
+
+}  // namespace rths::analysis

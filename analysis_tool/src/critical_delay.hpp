@@ -1,0 +1,73 @@
+#pragma once
+// The critical time delay of one method: the smallest actuator delay at which a closed-loop
+// pole reaches the stability boundary, with the frequency there, the inherent mode that pole
+// belongs to and the direction it crosses in.
+
+#include <complex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "delay_model.hpp"
+#include "frame_matrices.hpp"
+#include "loop_model.hpp"
+
+namespace rths::analysis {
+
+enum class CrossingDirection { destabilising, stabilising, tangent };
+const char* to_string(CrossingDirection d);
+
+struct DelayCrossing {
+  double tau_s = 0.0;
+  double omega_rad_s = 0.0;
+  std::complex<double> sigma;   // the boundary pole (j w or e^{j w dt})
+  CrossingDirection direction = CrossingDirection::tangent;
+  double rate = 0.0;            // d Re(s)/d tau [1/s^2] or d|z|/d tau [1/s]
+};
+
+struct CriticalDelayResult {
+  DelayModel method;
+  double lambda = 4.0;                 // discrete methods
+  bool unstable_without_delay = false; // then tau_cr = 0
+  bool found = false;                  // false: no crossing for any delay up to tau_max
+  double tau_cr_s = 0.0;
+  double omega_cr_rad_s = 0.0;
+  int critical_mode = 0;               // 1-based inherent mode (by natural frequency); 0 = a pole
+                                       // the delay itself creates (it starts at infinity)
+  double critical_mode_hz = 0.0;       // that mode's undelayed natural frequency
+  CrossingDirection direction = CrossingDirection::tangent;
+  double rate = 0.0;
+  std::vector<DelayCrossing> crossings;  // every crossing with tau <= tau_max, ascending in tau
+};
+
+struct CriticalDelayOptions {
+  double tau_max_s = 1.0;      // crossings beyond this are not listed (tau_cr is searched to it)
+  bool trace_mode = true;      // continuation to tau = 0 to name the critical inherent mode
+};
+
+CriticalDelayResult critical_delay(const FrameMatrices& f, const DelayModel& method, double lambda,
+                                   const CriticalDelayOptions& opt = {});
+
+// Continuation of one closed-loop root in tau (Newton on det T with the trace formula).
+// Returns the root at tau_to, or nothing if the path left the finite plane or Newton failed.
+std::optional<std::complex<double>> continue_root(const LoopModel& L, const DelayModel& d,
+                                                  std::complex<double> sigma, double tau_from,
+                                                  double tau_to);
+
+// Sensitivity of a simple root sigma of det T(sigma, tau): d sigma / d tau.
+std::complex<double> root_sensitivity(const LoopModel& L, const DelayModel& d, std::complex<double> sigma,
+                                      double tau);
+
+// Index (1-based) of the inherent mode whose undelayed pole is nearest sigma, with its frequency;
+// 0 when no undelayed pole is near.
+int inherent_mode_of(const LoopModel& L, std::complex<double> sigma, double* mode_hz = nullptr);
+
+// Undelayed poles of the inherent modes, one per mode (upper half plane), by natural frequency.
+std::vector<std::complex<double>> inherent_mode_poles(const LoopModel& L);
+
+// Natural frequency [rad/s] of a pole: |s|, or |log z| / dt.
+double pole_frequency(const LoopModel& L, std::complex<double> sigma);
+// Equivalent damping ratio: -Re s/|s|, or -ln|z| / sqrt(ln^2|z| + arg^2 z).
+double equivalent_damping(const LoopModel& L, std::complex<double> sigma);
+
+}  // namespace rths::analysis

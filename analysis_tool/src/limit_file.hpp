@@ -1,0 +1,58 @@
+#pragma once
+// Host-side forms of the limit artifact (rths/limit/limit_artifact.hpp):
+//   - JSON, for people and for tools that load the limit at run time;
+//   - a generated C++ header, for firmware builds that compile the limit in.
+// Both carry every field bit for bit, so the integrity digest sealed by the analysis tool still
+// verifies after a round trip. Neither reader nor writer verifies integrity: that is
+// limit::check_for_arming's job, done where the limit is enforced.
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "rths/limit/limit_artifact.hpp"
+
+namespace rths::analysis {
+
+// A limit file (or JSON object) that cannot be read: unreadable file, bad JSON, or a key that
+// is missing or has the wrong type or range. The message names the file and the key.
+class LimitFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// JSON text form. Keys: format_version, tool_version, method ("discrete-pade" /
+// "discrete-exact"), pade_order (null for discrete-exact), critical_mode, story_count,
+// tau_cr_s, omega_cr_rad_s, margin_s, trip_threshold_s (derived, ignored when read back),
+// dt_s, lambda, model_sha256 and integrity_sha256 (64 lowercase hex digits), provenance (the
+// given value, verbatim) and note (says provenance is not covered by the integrity digest).
+// Doubles are written with enough digits to read back to the same bits.
+// Throws std::invalid_argument if a double is not finite (JSON has no inf/NaN, and such an
+// artifact could never arm anyway) or the method byte names no method.
+nlohmann::json limit_to_json(const limit::LimitArtifact& artifact,
+                             const nlohmann::json& provenance);
+
+// Inverse of limit_to_json. Checks presence, type and range of every key (integers must be
+// integers that fit their field; tool_version at most 15 characters; digests 64 hex digits)
+// but not the values' meaning or the integrity digest. Throws LimitFileError naming the key.
+limit::LimitArtifact limit_from_json(const nlohmann::json& object);
+
+// Reads and parses a JSON limit file. Throws LimitFileError naming the path (and the key, for
+// content errors).
+limit::LimitArtifact read_limit_file(const std::string& path);
+
+// A self-contained C++20 header defining
+//   namespace rths::generated { inline constexpr rths::limit::LimitArtifact kLimitArtifact; }
+// Doubles are written as hex-float literals (exact bits) with a decimal comment; digests as
+// byte lists. model_source (e.g. the model file path) goes into the leading comment; it is
+// sanitised so it cannot end the comment. Throws std::invalid_argument on a non-finite double.
+std::string limit_to_header(const limit::LimitArtifact& artifact, std::string_view model_source);
+
+// Replaces path with content so that readers see either the old file or the complete new one:
+// writes a temporary file in the same directory, flushes it to disk, then renames it over
+// path. On failure the temporary file is removed and std::runtime_error names the path.
+void write_file_atomically(const std::string& path, std::string_view content);
+
+}  // namespace rths::analysis

@@ -1,0 +1,57 @@
+#pragma once
+// Reading a shear-frame model from a TOML file (see examples/*.toml for the format).
+//
+// The reader is strict on purpose: a model file decides which stories the rig provides and
+// feeds a stability analysis, so a typo must stop the run with a message that points at the
+// offending key instead of silently falling back to a default.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rths/model/story.hpp"
+
+namespace rths::analysis {
+
+struct FrameModel {
+  std::string name;                   // [model] name, or the file stem
+  std::string description;            // [model] description, optional
+  std::string source;                 // path or label the model was read from
+  std::vector<model::Story> stories;  // from the ground up
+  model::Integration integration;
+};
+
+// what() is "FILE:LINE:COL: message" ("FILE: message" when the position is unknown), the
+// format editors and compilers use, so the location is clickable in most terminals.
+class ModelFileError : public std::runtime_error {
+ public:
+  // line/column are 1-based; 0 means unknown.
+  ModelFileError(std::string source, std::uint32_t line, std::uint32_t column,
+                 const std::string& message);
+
+  const std::string& source() const noexcept { return source_; }
+  std::uint32_t line() const noexcept { return line_; }
+  std::uint32_t column() const noexcept { return column_; }
+  const std::string& message() const noexcept { return message_; }  // without the location
+
+ private:
+  std::string source_;
+  std::uint32_t line_;
+  std::uint32_t column_;
+  std::string message_;
+};
+
+// Parses and validates a model; source_name labels messages and FrameModel::source.
+FrameModel parse_model(std::string_view toml_text, std::string_view source_name);
+
+// Reads the file at path and parses it; an unreadable file is a ModelFileError too.
+FrameModel load_model_file(const std::string& path);
+
+// The model as read, with each story's derived natural frequency and damping ratio.
+nlohmann::json model_to_json(const FrameModel& model);
+
+}  // namespace rths::analysis
