@@ -76,7 +76,7 @@ std::optional<cd> continue_root(const LoopModel& L, const DelayModel& d, cd sigm
   const double scale = pole_scale(L);
   const double span = tau_to - tau_from;
   double tau = tau_from;
-  double step = span / 40.0;
+  double step = span / 16.0;
   const double min_step = std::abs(span) * 1e-7;
   while ((span > 0.0 && tau < tau_to) || (span < 0.0 && tau > tau_to)) {
     double next = tau + step;
@@ -86,7 +86,7 @@ std::optional<cd> continue_root(const LoopModel& L, const DelayModel& d, cd sigm
     if (newton_root(L, d, trial, next, scale) && std::abs(trial - sigma) < jump_limit) {
       sigma = trial;
       tau = next;
-      if (std::abs(step) < std::abs(span) / 40.0) step *= 1.5;
+      if (std::abs(step) < std::abs(span) / 4.0) step *= 1.5;
     } else {
       step *= 0.5;
       if (std::abs(step) < min_step) return std::nullopt;

@@ -1,6 +1,292 @@
-// rths-analyze entry point (command line comes with the solver).
+// rths-analyze: critical time delay of a real-time hybrid simulation loop, explained (loci,
+// damping, parametric maps) and turned into the limit that the controller firmware enforces.
+//
+// Exit codes (docs/cli.md):
+//   0 success   1 internal error   2 bad input (command line, model file, value)
+//   3 an output could not be written   4 no answer (no critical delay, design target unreachable)
+
+#include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
-int main() {
-  std::puts("rths-analyze: under construction");
-  return 0;
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <sstream>
+
+#include "design.hpp"
+#include "limit_command.hpp"
+#include "limit_file.hpp"
+#include "locus.hpp"
+#include "methods.hpp"
+#include "model_file.hpp"
+#include "output_dir.hpp"
+#include "plot.hpp"
+#include "rths/version.hpp"
+#include "sweep.hpp"
+
+namespace {
+
+using namespace rths::analysis;
+
+enum Exit : int { kOk = 0, kInternal = 1, kBadInput = 2, kWriteFailed = 3, kNoAnswer = 4 };
+
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+struct WriteFailed : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+struct NoAnswer : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+double effective_dt(const FrameModel& m, const std::optional<double>& dt) {
+  if (!dt) return m.integration.dt_s;
+  if (!(*dt > 0.0) || !std::isfinite(*dt)) throw BadInput("--dt must be a positive finite number of seconds");
+  return *dt;
+}
+
+void write_or_fail(const std::string& dir, const OutputFiles& files) {
+  try {
+    write_outputs(dir, files);
+  } catch (const std::exception& e) {
+    throw WriteFailed(e.what());
+  }
+}
+
+void render(const std::string& dir, const std::vector<std::string>& scripts) {
+  if (!gnuplot_available()) {
+    std::cerr << "rths-analyze: warning: gnuplot not found (scripts/setup.sh installs gnuplot-nox); CSV data and "
+                 "plot scripts are in "
+              << dir << ", PNG plots were not made\n";
+    return;
+  }
+  for (const std::string& s : scripts)
+    if (!run_gnuplot(dir, s)) std::cerr << "rths-analyze: warning: gnuplot failed on " << dir << "/" << s << " (see gnuplot.log)\n";
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"rths-analyze " + std::string(rths::kVersion) +
+               ": critical time delay of real-time hybrid simulation (RTHS) loops"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(rths::kVersion));
+  app.footer("Exit codes: 0 ok, 1 internal error, 2 bad input, 3 output not written, 4 no answer. See docs/cli.md.");
+
+  // critical-delay
+  std::string model_path;
+  std::optional<double> dt;
+  std::optional<std::string> method;
+  int pade_order = 1;
+  bool json = false;
+  auto* cd = app.add_subcommand("critical-delay", "Critical time delay by one or all four methods");
+  cd->add_option("model", model_path, "Model file (TOML)")->required();
+  cd->add_option("--dt", dt, "Time step [s] for discrete methods (default: the model's dt_s)");
+  cd->add_option("--method", method, "continuous-pade | discrete-pade | continuous-exact | discrete-exact (default: all)");
+  cd->add_option("--pade-order", pade_order, "Order of the Pade approximation, 1..6")->capture_default_str();
+  cd->add_flag("--json", json, "Write a JSON document instead of the table");
+
+  // limit
+  double margin = 0.0;
+  std::string limit_out, header_out;
+  auto* lim = app.add_subcommand("limit", "Write the limit artifact (JSON + C++ header) that the firmware enforces");
+  lim->add_option("model", model_path, "Model file (TOML)")->required();
+  lim->add_option("--margin-s", margin, "Safety margin [s]: the firmware trips at tau_cr - margin")->required();
+  lim->add_option("--out", limit_out, "Limit artifact file (JSON)")->required();
+  lim->add_option("--header", header_out, "Generated C++ header (default: --out with extension .hpp)");
+  lim->add_option("--dt", dt, "Controller time step [s] (default: the model's dt_s)");
+  lim->add_option("--pade-order", pade_order, "Pade order of the discrete-pade method, 1..6")->capture_default_str();
+
+  // locus
+  std::string out_dir;
+  double tau_max = 0.0;
+  int steps = 200;
+  auto* loc = app.add_subcommand("locus", "Root loci and equivalent damping against the delay: CSV and plots");
+  loc->add_option("model", model_path, "Model file (TOML)")->required();
+  loc->add_option("--out", out_dir, "Output directory")->required();
+  loc->add_option("--dt", dt, "Time step [s] of the discrete loci (default: the model's dt_s)");
+  loc->add_option("--pade-order", pade_order, "Pade order, 1..6")->capture_default_str();
+  loc->add_option("--tau-max-s", tau_max, "Largest delay [s] (default: 1.5 x the largest tau_cr)");
+  loc->add_option("--steps", steps, "Delay steps")->capture_default_str()->check(CLI::Range(2, 100000));
+
+  // sweep
+  SweepOptions sw;
+  bool quiet = false;
+  auto* swp = app.add_subcommand("sweep", "Parametric study of a 2-DOF split (numerical lower, physical upper story)");
+  swp->add_option("--out", out_dir, "Output directory")->required();
+  swp->add_option("--ratio", sw.ratios, "Frequency ratios A = w_P / w_N")->delimiter(',')->capture_default_str();
+  swp->add_option("--zeta", sw.zetas, "Damping ratios")->delimiter(',')->capture_default_str();
+  swp->add_option("--dt", sw.dts, "Time steps [s]")->delimiter(',')->capture_default_str();
+  swp->add_option("--omega-min", sw.omega_min, "Smallest w_N [rad/s]")->capture_default_str();
+  swp->add_option("--omega-max", sw.omega_max, "Largest w_N [rad/s]")->capture_default_str();
+  swp->add_option("--points", sw.points, "w_N points (log-spaced)")->capture_default_str()->check(CLI::Range(1, 1000000));
+  swp->add_option("--mass-ratio", sw.mass_ratio, "m_P / m_N")->capture_default_str();
+  swp->add_option("--lambda", sw.lambda, "Gui-lambda parameter")->capture_default_str();
+  swp->add_option("--pade-order", sw.pade_order, "Pade order, 1..6")->capture_default_str();
+  swp->add_flag("--trace-modes", sw.trace_modes, "Name the critical mode of every point (slower)");
+  swp->add_flag("--quiet", quiet, "No progress indication");
+
+  // design
+  int story = 1;
+  std::string parameter = "mass", design_method = "discrete-pade", write_model;
+  std::vector<double> targets, range;
+  auto* des = app.add_subcommand("design", "Find the story parameter that gives a target critical delay");
+  des->add_option("model", model_path, "Model file (TOML)")->required();
+  des->add_option("--target-tau-s", targets, "Target critical delay(s) [s], comma-separated")->delimiter(',')->required();
+  des->add_option("--story", story, "Story whose parameter is chosen (1 = ground story)")->capture_default_str();
+  des->add_option("--parameter", parameter, "mass (keeps f and zeta) | stiffness (keeps m, zeta) | damping-ratio")
+      ->capture_default_str();
+  des->add_option("--method", design_method, "Method whose tau_cr is matched")->capture_default_str();
+  des->add_option("--pade-order", pade_order, "Pade order, 1..6")->capture_default_str();
+  des->add_option("--dt", dt, "Time step [s] for discrete methods (default: the model's dt_s)");
+  des->add_option("--range", range, "Search range LO,HI (default: value/100 .. value*100)")->delimiter(',')->expected(2);
+  des->add_flag("--json", json, "Write a JSON document instead of the table");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kOk : kBadInput;
+  }
+
+  if (*cd) {
+    const FrameModel m = load_model_file(model_path);
+    const auto methods = select_methods(method, pade_order, effective_dt(m, dt));
+    const auto results = run_methods(m, methods);
+    if (json) std::cout << critical_delay_document(m, results).dump(2) << "\n";
+    else std::cout << critical_delay_table(m, results);
+    return kOk;
+  }
+  if (*lim) {
+    const FrameModel m = load_model_file(model_path);
+    if (!std::isfinite(margin)) throw BadInput("--margin-s must be finite");
+    LimitBuild b;
+    try {
+      b = build_limit(m, effective_dt(m, dt), margin, pade_order);
+    } catch (const LimitBuildError& e) {
+      throw (std::string(e.what()).starts_with("--margin-s") ? static_cast<std::runtime_error>(BadInput(e.what()))
+                                                              : static_cast<std::runtime_error>(NoAnswer(e.what())));
+    }
+    if (header_out.empty()) header_out = std::filesystem::path(limit_out).replace_extension(".hpp").string();
+    const std::string json_text = limit_to_json(b.artifact, b.provenance).dump(2) + "\n";
+    const std::string header_text = limit_to_header(b.artifact, m.source);
+    try {
+      write_file_atomically(limit_out, json_text);
+      write_file_atomically(header_out, header_text);
+    } catch (const std::exception& e) {
+      std::error_code ec;
+      std::filesystem::remove(limit_out, ec);  // never leave one without the other
+      throw WriteFailed(e.what());
+    }
+    const auto& a = b.artifact;
+    std::printf("limit: tau_cr = %.4f ms (%s at dt = %.6g s), trip at %.4f ms (margin %.4f ms), mode %d\n",
+                a.tau_cr_s * 1e3, a.method == rths::limit::Method::discrete_pade ? "discrete-pade" : "discrete-exact",
+                a.dt_s, a.trip_threshold_s() * 1e3, a.margin_s * 1e3, a.critical_mode);
+    std::printf("wrote %s and %s\n", limit_out.c_str(), header_out.c_str());
+    return kOk;
+  }
+  if (*loc) {
+    const FrameModel m = load_model_file(model_path);
+    LocusOptions lo;
+    lo.dt_s = effective_dt(m, dt);
+    lo.pade_order = pade_order;
+    lo.tau_max_s = tau_max;
+    lo.steps = steps;
+    if (pade_order < 1 || pade_order > kMaxPadeOrder) throw BadInput("--pade-order must be 1..6");
+    const LocusData d = compute_locus(m, lo);
+    write_or_fail(out_dir, locus_outputs(m, d));
+    render(out_dir, locus_plot_scripts());
+    std::cout << critical_delay_table(m, d.critical) << "wrote " << out_dir << "/{poles_*.csv, mode_tracks.csv, damping.csv, *.png}\n";
+    return kOk;
+  }
+  if (*swp) {
+    auto positive = [](const std::vector<double>& v, const char* name) {
+      if (v.empty()) throw BadInput(std::string(name) + " needs at least one value");
+      for (double x : v)
+        if (!(x > 0.0) || !std::isfinite(x)) throw BadInput(std::string(name) + " values must be positive and finite");
+    };
+    positive(sw.ratios, "--ratio");
+    positive(sw.zetas, "--zeta");
+    positive(sw.dts, "--dt");
+    positive({sw.omega_min, sw.omega_max, sw.mass_ratio, sw.lambda}, "--omega-min/--omega-max/--mass-ratio/--lambda");
+    if (sw.omega_max < sw.omega_min) throw BadInput("--omega-max must not be below --omega-min");
+    if (sw.pade_order < 1 || sw.pade_order > kMaxPadeOrder) throw BadInput("--pade-order must be 1..6");
+    int last_pct = -1;
+    const auto rows = run_sweep(sw, [&](std::size_t done, std::size_t total) {
+      const int pct = static_cast<int>(100 * done / total);
+      if (!quiet && pct != last_pct) {
+        std::fprintf(stderr, "\rsweep: %3d %% (%zu/%zu points)", pct, done, total);
+        last_pct = pct;
+      }
+    });
+    if (!quiet) std::fputc('\n', stderr);
+    write_or_fail(out_dir, sweep_outputs(sw, rows));
+    render(out_dir, sweep_plot_scripts());
+    std::printf("sweep: %zu results written to %s/sweep.csv\n", rows.size(), out_dir.c_str());
+    return kOk;
+  }
+  if (*des) {
+    const FrameModel m = load_model_file(model_path);
+    DesignRequest req;
+    req.story = story;
+    req.parameter = parse_design_parameter(parameter);
+    req.method = select_methods(design_method, pade_order, effective_dt(m, dt)).front();
+    if (range.size() == 2) req.lo = range[0], req.hi = range[1];
+    nlohmann::json doc;
+    doc["model"] = model_to_json(m);
+    doc["story"] = story;
+    doc["parameter"] = parameter;
+    doc["method"] = req.method.method_name();
+    if (req.method.domain == Domain::discrete) doc["dt_s"] = req.method.dt_s;
+    doc["designs"] = nlohmann::json::array();
+    std::ostringstream table;
+    table << "story " << story << " " << parameter << " for a target tau_cr (" << req.method.method_name()
+          << (req.method.domain == Domain::discrete ? ", dt = " + std::to_string(req.method.dt_s) + " s" : "") << ")\n";
+    char line[200];
+    std::snprintf(line, sizeof line, "%14s %16s %14s %18s %14s\n", "target [ms]", parameter.c_str(), "tau_cr [ms]",
+                  "omega_cr [rad/s]", "critical mode");
+    table << line;
+    for (double t : targets) {
+      req.target_tau_s = t;
+      DesignResult r;
+      try {
+        r = design(m, req);
+      } catch (const DesignError& e) {
+        throw NoAnswer(e.what());
+      }
+      doc["designs"].push_back({{"target_tau_s", t}, {"value", r.value}, {"result", result_to_json(r.result)}});
+      std::snprintf(line, sizeof line, "%14.4f %16.6g %14.4f %18.3f %14d\n", t * 1e3, r.value, r.result.tau_cr_s * 1e3,
+                    r.result.omega_cr_rad_s, r.result.critical_mode);
+      table << line;
+    }
+    if (json) std::cout << doc.dump(2) << "\n";
+    else std::cout << table.str();
+    return kOk;
+  }
+  return kInternal;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const ModelFileError& e) {
+    std::cerr << "rths-analyze: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const BadInput& e) {
+    std::cerr << "rths-analyze: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "rths-analyze: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const WriteFailed& e) {
+    std::cerr << "rths-analyze: " << e.what() << "\n";
+    return kWriteFailed;
+  } catch (const NoAnswer& e) {
+    std::cerr << "rths-analyze: " << e.what() << "\n";
+    return kNoAnswer;
+  } catch (const std::exception& e) {
+    std::cerr << "rths-analyze: internal error: " << e.what() << "\n";
+    return kInternal;
+  }
 }

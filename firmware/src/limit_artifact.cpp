@@ -41,7 +41,8 @@ bool values_make_sense(const LimitArtifact& a) {
       return false;
   }
   if (a.story_count == 0) return false;
-  if (a.critical_mode == 0) return false;  // modes are numbered from 1
+  // Modes are numbered from 1; 0 names a pole that the delay itself creates (it has no mode).
+  if (a.critical_mode > a.story_count) return false;
   // The firmware may print tool_version as a C string.
   bool terminated = false;
   for (char c : a.tool_version) terminated = terminated || c == '\0';

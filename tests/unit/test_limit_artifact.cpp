@@ -257,7 +257,8 @@ TEST(LimitArtifact, BadValues) {
   CHECK_TRUE(rejected([](LimitArtifact& a) { a.method = static_cast<Method>(0); }));
   CHECK_TRUE(rejected([](LimitArtifact& a) { a.method = static_cast<Method>(3); }));
   CHECK_TRUE(rejected([](LimitArtifact& a) { a.story_count = 0; }));
-  CHECK_TRUE(rejected([](LimitArtifact& a) { a.critical_mode = 0; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.critical_mode = static_cast<std::uint16_t>(a.story_count + 1); }));
+  CHECK_FALSE(rejected([](LimitArtifact& a) { a.critical_mode = 0; }));  // a delay-created pole
   CHECK_TRUE(rejected([](LimitArtifact& a) { a.tool_version.fill('9'); }));  // no NUL
 }
 

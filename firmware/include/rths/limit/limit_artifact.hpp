@@ -36,7 +36,7 @@ struct LimitArtifact {
   std::array<char, 16> tool_version;   // NUL-terminated, e.g. "0.1.0"
   Method method;
   std::uint8_t pade_order;             // 1..6 for discrete_pade, 0 for discrete_exact
-  std::uint16_t critical_mode;         // 1-based inherent mode that goes unstable
+  std::uint16_t critical_mode;         // 1-based inherent mode that goes unstable; 0: a pole the delay creates
   std::uint32_t story_count;
   double tau_cr_s;                     // critical delay at dt_s (the smallest discrete result)
   double omega_cr_rad_s;
@@ -75,7 +75,7 @@ const char* describe(ArmCheck result);
 //   2. integrity_sha256 == compute_integrity(artifact)         else integrity_mismatch
 //   3. values make sense: every double finite; tau_cr_s > 0; 0 <= margin_s < tau_cr_s;
 //      dt_s > 0; lambda > 0; method known and pade_order 1..6 for discrete_pade, 0 for
-//      discrete_exact; story_count > 0; critical_mode >= 1; tool_version NUL-terminated
+//      discrete_exact; story_count > 0; critical_mode <= story_count; tool_version NUL-terminated
 //                                                              else bad_values
 //   4. model_sha256 == model_hash (of the stories the controller runs)
 //                                                              else model_hash_mismatch
