@@ -13,17 +13,25 @@ namespace {
 using cd = std::complex<double>;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-// Roots of p_n, computed once per order (companion matrix of a degree <= 6 polynomial).
-const std::vector<cd>& pade_roots(int order) {
-  static const std::array<std::vector<cd>, kMaxPadeOrder + 1> table = [] {
-    std::array<std::vector<cd>, kMaxPadeOrder + 1> t;
+// Roots of p_n, computed once per order (companion matrix of a degree <= 6 polynomial). Fixed-size
+// storage: the table lives for the whole program and never touches the heap after start-up.
+struct PadeRoots {
+  std::array<cd, kMaxPadeOrder> root{};
+  int count = 0;
+};
+
+const PadeRoots& pade_roots(int order) {
+  static const std::array<PadeRoots, kMaxPadeOrder + 1> table = [] {
+    std::array<PadeRoots, kMaxPadeOrder + 1> t{};
     for (int n = 1; n <= kMaxPadeOrder; ++n) {
       const std::vector<double> c = pade_denominator(n);
       Eigen::MatrixXd comp = Eigen::MatrixXd::Zero(n, n);
       for (int i = 1; i < n; ++i) comp(i, i - 1) = 1.0;
       for (int i = 0; i < n; ++i) comp(i, n - 1) = -c[static_cast<std::size_t>(i)] / c[static_cast<std::size_t>(n)];
       Eigen::EigenSolver<Eigen::MatrixXd> es(comp, false);
-      for (int i = 0; i < n; ++i) t[static_cast<std::size_t>(n)].push_back(es.eigenvalues()(i));
+      PadeRoots& r = t[static_cast<std::size_t>(n)];
+      for (int i = 0; i < n; ++i) r.root[static_cast<std::size_t>(i)] = es.eigenvalues()(i);
+      r.count = n;
     }
     return t;
   }();
@@ -33,7 +41,11 @@ const std::vector<cd>& pade_roots(int order) {
 // 2 arg p_n(j x), unwrapped: each root a + j b has a < 0, so arg(j x - root) stays in (-pi/2, pi/2).
 double pade_phase(int order, double x) {
   double sum = 0.0;
-  for (const cd& r : pade_roots(order)) sum += std::atan2(x - r.imag(), -r.real());
+  const PadeRoots& roots = pade_roots(order);
+  for (int i = 0; i < roots.count; ++i) {
+    const cd r = roots.root[static_cast<std::size_t>(i)];
+    sum += std::atan2(x - r.imag(), -r.real());
+  }
   return 2.0 * sum;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "methods.hpp"
 #include "rths/model/model_hash.hpp"
@@ -25,8 +26,8 @@ LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, in
   if (best == nullptr)
     throw LimitBuildError("no critical delay up to 1 s: the loop stays stable, nothing to enforce");
   if (!(margin_s >= 0.0) || !(margin_s < best->tau_cr_s))
-    throw LimitBuildError("--margin-s must be in [0, tau_cr) = [0, " + std::to_string(best->tau_cr_s) +
-                          ") s (got " + std::to_string(margin_s) + ")");
+    throw std::invalid_argument("--margin-s must be in [0, tau_cr) = [0, " + std::to_string(best->tau_cr_s) +
+                                ") s (got " + std::to_string(margin_s) + ")");
 
   limit::LimitArtifact& a = b.artifact;
   a.format_version = limit::kFormatVersion;

@@ -21,8 +21,9 @@ class LimitBuildError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Preconditions: dt_s > 0. Throws LimitBuildError when no critical delay exists (e.g. the loop
-// is stable for every delay, or unstable without delay) or margin_s is not in [0, tau_cr).
+// Preconditions: dt_s > 0. Throws LimitBuildError when no critical delay exists (the loop is
+// stable for every delay, or unstable without delay); std::invalid_argument when margin_s is
+// not in [0, tau_cr).
 LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, int pade_order);
 
 }  // namespace rths::analysis

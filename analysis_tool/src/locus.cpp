@@ -132,7 +132,7 @@ OutputFiles locus_outputs(const FrameModel& model, const LocusData& d) {
   dt_label << "dt = " << d.dt_s << " s";
   {
     std::ostringstream g;
-    g << "set terminal pngcairo size 1000,800 font ',11'\nset output 'root_locus_s.png'\n"
+    g << "set terminal pngcairo noenhanced size 1000,800 font ',11'\nset output 'root_locus_s.png'\n"
       << "set datafile separator ','\nset key off\nset grid\n"
       << "set title " << gp_quote(model.name + ": continuous Pade-" + std::to_string(d.pade_order) +
                                   " root locus, tau = 0 .. " + std::to_string(tau_ms).substr(0, 6) + " ms")
@@ -145,24 +145,24 @@ OutputFiles locus_outputs(const FrameModel& model, const LocusData& d) {
   {
     const double th = std::min(std::numbers::pi, 1.3 * wmax * d.dt_s);
     std::ostringstream g;
-    g << "set terminal pngcairo size 1000,800 font ',11'\nset output 'root_locus_z.png'\n"
+    g << "set terminal pngcairo noenhanced size 1000,800 font ',11'\nset output 'root_locus_z.png'\n"
       << "set datafile separator ','\nset key off\nset grid\nset size ratio -1\n"
       << "set title " << gp_quote(model.name + ": discrete (Gui-lambda, bilinear Pade-" +
                                   std::to_string(d.pade_order) + ") root locus, " + dt_label.str())
       << "\nset xlabel 'Re z'\nset ylabel 'Im z'\n"
       << "set xrange [" << std::cos(th) - 0.08 * th << ":" << 1.0 + 0.08 * th << "]\n"
       << "set yrange [0:" << std::sin(th) + 0.08 * th << "]\n"
-      << "set cblabel 'tau [ms]'\nset palette rgb 33,13,10\nset parametric\nset trange [0:pi]\n"
+      << "set cblabel 'tau [ms]'\nset palette rgb 33,13,10\nset parametric\nset trange [0:pi]\nset samples 2000\n"
       << "plot cos(t),sin(t) with lines lc 'black' lw 2, "
       << "'poles_discrete_pade.csv' skip 1 using 2:3:($1*1000) with points pt 7 ps 0.5 palette\n";
     out.emplace_back("root_locus_z.gp", g.str());
   }
   {
     std::ostringstream g;
-    g << "set terminal pngcairo size 1000,700 font ',11'\nset output 'damping.png'\n"
+    g << "set terminal pngcairo noenhanced size 1000,700 font ',11'\nset output 'damping.png'\n"
       << "set datafile separator ','\nset key outside right\nset grid\n"
       << "set title " << gp_quote(model.name + ": equivalent damping ratio of each inherent mode, " + dt_label.str())
-      << "\nset xlabel 'tau [ms]'\nset ylabel 'zeta_{eq}'\nset xzeroaxis lw 2\nplot ";
+      << "\nset xlabel 'tau [ms]'\nset ylabel 'equivalent damping ratio'\nset xzeroaxis lw 2\nplot ";
     for (std::size_t i = 0; i < d.tracks.size(); ++i) {
       const ModeTrack& t = d.tracks[i];
       const int dash = t.method.kind == DelayKind::pade ? 1 : 2;

@@ -163,13 +163,18 @@ int run(int argc, char** argv) {
     try {
       b = build_limit(m, effective_dt(m, dt), margin, pade_order);
     } catch (const LimitBuildError& e) {
-      throw (std::string(e.what()).starts_with("--margin-s") ? static_cast<std::runtime_error>(BadInput(e.what()))
-                                                              : static_cast<std::runtime_error>(NoAnswer(e.what())));
+      throw NoAnswer(e.what());
     }
     if (header_out.empty()) header_out = std::filesystem::path(limit_out).replace_extension(".hpp").string();
+    if (std::filesystem::path(header_out).lexically_normal() == std::filesystem::path(limit_out).lexically_normal())
+      throw BadInput("--header and --out name the same file (" + limit_out + "); give the JSON another extension or --header");
     const std::string json_text = limit_to_json(b.artifact, b.provenance).dump(2) + "\n";
     const std::string header_text = limit_to_header(b.artifact, m.source);
     try {
+      for (const std::string& p : {limit_out, header_out}) {
+        const auto parent = std::filesystem::path(p).parent_path();
+        if (!parent.empty()) std::filesystem::create_directories(parent);
+      }
       write_file_atomically(limit_out, json_text);
       write_file_atomically(header_out, header_text);
     } catch (const std::exception& e) {

@@ -54,7 +54,7 @@ nlohmann::json result_to_json(const CriticalDelayResult& r) {
   j["omega_cr_rad_s"] = r.found ? nlohmann::json(r.omega_cr_rad_s) : nlohmann::json(nullptr);
   j["critical_mode"] = r.critical_mode > 0 ? nlohmann::json(r.critical_mode) : nlohmann::json(nullptr);
   if (r.critical_mode > 0) j["critical_mode_hz"] = r.critical_mode_hz;
-  j["crossing_direction"] = r.found ? to_string(r.direction) : nullptr;
+  j["crossing_direction"] = r.found ? nlohmann::json(to_string(r.direction)) : nlohmann::json(nullptr);
   j["crossing_rate"] = r.rate;
   nlohmann::json xs = nlohmann::json::array();
   for (const DelayCrossing& c : r.crossings) {

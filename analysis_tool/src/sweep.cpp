@@ -97,7 +97,7 @@ OutputFiles sweep_outputs(const SweepOptions& opt, const std::vector<SweepRow>& 
   auto plot_grid = [&](const std::string& name, const std::string& ylabel, int column, bool logy,
                        const std::vector<int>& which_list, const std::string& what) {
     std::ostringstream g;
-    g << "set terminal pngcairo size " << 420 * nd << "," << 340 * nz << " font ',9'\nset output '" << name
+    g << "set terminal pngcairo noenhanced size " << 420 * nd << "," << 340 * nz << " font ',9'\nset output '" << name
       << ".png'\nset logscale x\n" << (logy ? "set logscale y\n" : "") << "set grid\nset key top right font ',7'\n"
       << "set multiplot layout " << nz << "," << nd << " title " << gp_quote(what) << "\n";
     for (std::size_t z = 0; z < nz; ++z)

@@ -7,7 +7,7 @@
 
 #include "critical_delay.hpp"
 #include "output_dir.hpp"
-#include "two_dof.hpp"
+#include "generated_models.hpp"
 
 namespace rths::analysis {
 

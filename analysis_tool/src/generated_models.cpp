@@ -1,6 +1,7 @@
-#include "two_dof.hpp"
+#include "generated_models.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace rths::analysis {
 
@@ -17,6 +18,21 @@ FrameModel make_two_dof(const TwoDofSplit& p) {
   using model::Substructure;
   m.stories.push_back({mn, kn, 2.0 * p.zeta * std::sqrt(kn * mn), Substructure::numerical, Substructure::numerical});
   m.stories.push_back({mp, kp, 2.0 * p.zeta * std::sqrt(kp * mp), Substructure::physical, Substructure::physical});
+  return m;
+}
+
+FrameModel make_uniform_frame(int stories, int physical_top, double mass_kg, double story_hz, double zeta,
+                              double dt_s) {
+  FrameModel m;
+  m.name = std::to_string(stories) + "-storey uniform frame";
+  m.source = "(generated)";
+  m.integration.dt_s = dt_s;
+  const double w = 2.0 * 3.14159265358979323846 * story_hz;
+  const double k = mass_kg * w * w;
+  for (int i = 0; i < stories; ++i) {
+    const auto side = i >= stories - physical_top ? model::Substructure::physical : model::Substructure::numerical;
+    m.stories.push_back({mass_kg, k, 2.0 * zeta * std::sqrt(k * mass_kg), side, side});
+  }
   return m;
 }
 

@@ -1,0 +1,631 @@
+// rths-analyze end to end: runs the built tool as a subprocess (fork/exec, stdout and stderr
+// captured separately, exit status checked) in a fresh temporary directory per test, and checks
+// what it prints and writes against the paper's numbers and the library's own readers.
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "limit_file.hpp"
+#include "model_file.hpp"
+#include "rths/crypto/sha256.hpp"
+#include "rths/limit/limit_artifact.hpp"
+#include "rths/model/model_hash.hpp"
+
+// CppUTest last: its leak-detector macros redefine `new`, which standard headers must not see.
+#include <CppUTest/TestHarness.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const std::string kExe = RTHS_ANALYZE_EXE;
+const std::string kPaper = std::string(RTHS_SOURCE_DIR) + "/examples/paper_2dof.toml";
+const std::string kExperiment = std::string(RTHS_SOURCE_DIR) + "/examples/experiment_frame.toml";
+
+constexpr double kDt1 = 1.0 / 2048.0;    // 0.00048828125 s
+constexpr double kDt10 = 10.0 / 2048.0;  // 0.0048828125 s, the paper model's own dt_s
+constexpr double kDt20 = 20.0 / 2048.0;  // 0.009765625 s
+
+struct Run {
+  int status = -1;  // exit code; 128 + signal if killed; -1 if it could not be run
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+std::string slurp(std::FILE* f) {
+  std::string s;
+  std::rewind(f);
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
+  return s;
+}
+
+// Runs rths-analyze with args in working directory cwd. Output goes to anonymous temporary
+// files (no pipe can fill up and block the child), read back once it has exited.
+Run run_tool(const std::vector<std::string>& args, const std::string& cwd) {
+  Run r;
+  std::vector<std::string> argv_s;
+  argv_s.push_back(kExe);
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : argv_s) argv.push_back(s.data());
+  argv.push_back(nullptr);
+
+  std::FILE* out = std::tmpfile();
+  std::FILE* err = std::tmpfile();
+  if (out == nullptr || err == nullptr) {
+    if (out) std::fclose(out);
+    if (err) std::fclose(err);
+    FAIL("tmpfile() failed");
+  }
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // Child: async-signal-safe calls only.
+    if (::dup2(::fileno(out), 1) < 0 || ::dup2(::fileno(err), 2) < 0 || ::chdir(cwd.c_str()) != 0) ::_exit(126);
+    ::execv(kExe.c_str(), argv.data());
+    ::_exit(127);
+  }
+  if (pid > 0) {
+    int st = 0;
+    pid_t w = -1;
+    do {
+      w = ::waitpid(pid, &st, 0);
+    } while (w < 0 && errno == EINTR);
+    if (w == pid) r.status = WIFEXITED(st) ? WEXITSTATUS(st) : (WIFSIGNALED(st) ? 128 + WTERMSIG(st) : -1);
+    r.out = slurp(out);
+    r.err = slurp(err);
+  }
+  std::fclose(out);
+  std::fclose(err);
+  if (pid < 0) FAIL("fork() failed");
+  return r;
+}
+
+std::string describe(const Run& r) { return "exit " + std::to_string(r.status) + "\nstdout:\n" + r.out + "\nstderr:\n" + r.err; }
+
+#define CHECK_EXIT(expected, run) LONGS_EQUAL_TEXT((expected), (run).status, describe(run).c_str())
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream o(path, std::ios::binary);
+  o << text;
+  CHECK_TEXT(o.good(), ("cannot write " + path).c_str());
+}
+
+json parse_json(const std::string& text) {
+  try {
+    return json::parse(text);
+  } catch (const std::exception& e) {
+    FAIL((std::string("not JSON: ") + e.what() + "\n" + text).c_str());
+  }
+  return json();
+}
+
+double to_double(const std::string& field) {
+  char* end = nullptr;
+  const double v = std::strtod(field.c_str(), &end);
+  if (field.empty() || end != field.c_str() + field.size()) FAIL(("not a number: '" + field + "'").c_str());
+  return v;
+}
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> f;
+  std::string cur;
+  for (char c : line) {
+    if (c == sep) f.push_back(cur), cur.clear();
+    else cur += c;
+  }
+  f.push_back(cur);
+  return f;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> l;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) l.push_back(line);
+  return l;
+}
+
+std::vector<std::string> listing(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += x + " ";
+  return s;
+}
+
+bool is_lower_hex(const std::string& s) {
+  return std::all_of(s.begin(), s.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
+std::uint64_t bits(double x) {
+  std::uint64_t b = 0;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
+std::string hash_hex(const std::string& model_path) {
+  const rths::analysis::FrameModel m = rths::analysis::load_model_file(model_path);
+  char hex[65];
+  rths::crypto::to_hex(rths::model::model_hash(m.stories.data(), m.stories.size()), hex);
+  return hex;
+}
+
+bool gnuplot_installed() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+// A small valid model; edits replace 1-based lines.
+std::string small_model(const std::vector<std::pair<std::size_t, std::string>>& edits = {}) {
+  std::vector<std::string> lines = {
+      "[integration]",                // 1
+      "dt_s = 0.0048828125",          // 2
+      "",                             // 3
+      "[[story]]",                    // 4
+      "mass_kg = 1.0",                // 5
+      "frequency_hz = 5.0",           // 6
+      "damping_ratio = 0.044",        // 7
+      "substructure = \"numerical\"", // 8
+      "",                             // 9
+      "[[story]]",                    // 10
+      "mass_kg = 1.0",                // 11
+      "frequency_hz = 5.0",           // 12
+      "damping_ratio = 0.044",        // 13
+      "substructure = \"physical\"",  // 14
+  };
+  for (const auto& [n, text] : edits) lines[n - 1] = text;
+  std::string doc;
+  for (const std::string& l : lines) doc += l + "\n";
+  return doc;
+}
+
+const json& result_named(const json& doc, const std::string& method) {
+  for (const json& r : doc.at("results"))
+    if (r.at("method") == method) return r;
+  FAIL(("no result for " + method).c_str());
+  return doc;
+}
+
+}  // namespace
+
+TEST_GROUP(Cli) {
+  std::string dir;
+
+  void setup() override {
+    char tmpl[] = "/tmp/rths_cli_test_XXXXXX";
+    const char* d = ::mkdtemp(tmpl);
+    CHECK_TEXT(d != nullptr, "mkdtemp failed");
+    dir = d;
+  }
+  void teardown() override {
+    std::error_code ec;
+    if (!dir.empty()) fs::remove_all(dir, ec);
+  }
+
+  Run tool(const std::vector<std::string>& args) { return run_tool(args, dir); }
+};
+
+// --- critical-delay ---------------------------------------------------------------------------
+
+TEST(Cli, CriticalDelayJsonMatchesThePaper) {
+  const Run r = tool({"critical-delay", kPaper, "--json"});
+  CHECK_EXIT(0, r);
+  const json doc = parse_json(r.out);
+
+  const json& results = doc.at("results");
+  CHECK(results.is_array());
+  LONGS_EQUAL(4, results.size());
+  const char* order[] = {"continuous-pade", "discrete-pade", "continuous-exact", "discrete-exact"};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const json& res = results[i];
+    STRCMP_EQUAL(order[i], res.at("method").get<std::string>().c_str());
+    const bool pade = i == 0 || i == 1;
+    const bool discrete = i == 1 || i == 3;
+    if (pade) LONGS_EQUAL(1, res.at("pade_order").get<int>());
+    else CHECK(!res.contains("pade_order") || res.at("pade_order").is_null());
+    if (discrete) CHECK_EQUAL(bits(kDt10), bits(res.at("dt_s").get<double>()));
+    else CHECK(res.at("dt_s").is_null());
+    CHECK(res.at("found").get<bool>());
+    CHECK_FALSE(res.at("unstable_without_delay").get<bool>());
+    LONGS_EQUAL(2, res.at("critical_mode").get<int>());
+  }
+  const json& cp = results[0];
+  DOUBLES_EQUAL(0.0062827, cp.at("tau_cr_s").get<double>(), 1e-8);  // paper: 6.28 ms
+  DOUBLES_EQUAL(50.8588, cp.at("omega_cr_rad_s").get<double>(), 0.0005);
+  const json& dp = results[1];
+  DOUBLES_EQUAL(0.0060805, dp.at("tau_cr_s").get<double>(), 1e-7);
+  DOUBLES_EQUAL(50.602, dp.at("omega_cr_rad_s").get<double>(), 0.001);
+
+  const std::string sha = doc.at("model_sha256").get<std::string>();
+  LONGS_EQUAL(64, sha.size());
+  CHECK_TEXT(is_lower_hex(sha), sha.c_str());
+  STRCMP_EQUAL(hash_hex(kPaper).c_str(), sha.c_str());  // the hash the firmware checks
+  LONGS_EQUAL(2, doc.at("model").at("stories").size());
+}
+
+TEST(Cli, CriticalDelayOneMethodAtAnotherDt) {
+  const Run r = tool({"critical-delay", kPaper, "--dt", "0.009765625", "--method", "discrete-pade", "--json"});
+  CHECK_EXIT(0, r);
+  const json doc = parse_json(r.out);
+  const json& results = doc.at("results");
+  LONGS_EQUAL(1, results.size());
+  STRCMP_EQUAL("discrete-pade", results[0].at("method").get<std::string>().c_str());
+  CHECK_EQUAL(bits(kDt20), bits(results[0].at("dt_s").get<double>()));
+  DOUBLES_EQUAL(5.7246, results[0].at("tau_cr_s").get<double>() * 1e3, 0.0001);
+  DOUBLES_EQUAL(49.855, results[0].at("omega_cr_rad_s").get<double>(), 0.001);
+  LONGS_EQUAL(2, results[0].at("critical_mode").get<int>());
+}
+
+TEST(Cli, CriticalDelayTable) {
+  const Run r = tool({"critical-delay", kPaper});
+  CHECK_EXIT(0, r);
+  for (const char* m : {"continuous-pade", "discrete-pade", "continuous-exact", "discrete-exact"}) STRCMP_CONTAINS(m, r.out.c_str());
+  STRCMP_CONTAINS("6.2827", r.out.c_str());
+  STRCMP_CONTAINS("6.0805", r.out.c_str());
+  STRCMP_CONTAINS("paper 2-DOF", r.out.c_str());
+  // One line per method, in the reporting order.
+  const std::size_t a = r.out.find("continuous-pade"), b = r.out.find("discrete-pade"),
+                    c = r.out.find("continuous-exact"), d = r.out.find("discrete-exact");
+  CHECK(a < b && b < c && c < d);
+}
+
+// --- help ---------------------------------------------------------------------------------------
+
+TEST(Cli, HelpForTheAppAndEverySubcommand) {
+  {
+    const Run r = tool({"--help"});
+    CHECK_EXIT(0, r);
+    for (const char* s : {"critical-delay", "limit", "locus", "sweep", "design", "--version"}) STRCMP_CONTAINS(s, r.out.c_str());
+  }
+  const std::map<std::string, std::vector<std::string>> options = {
+      {"critical-delay", {"model", "--dt", "--method", "--pade-order", "--json"}},
+      {"limit", {"model", "--margin-s", "--out", "--header", "--dt", "--pade-order"}},
+      {"locus", {"model", "--out", "--dt", "--pade-order", "--tau-max-s", "--steps"}},
+      {"sweep", {"--out", "--ratio", "--zeta", "--dt", "--omega-min", "--omega-max", "--points", "--mass-ratio",
+                 "--lambda", "--pade-order", "--trace-modes", "--quiet"}},
+      {"design", {"model", "--target-tau-s", "--story", "--parameter", "--method", "--pade-order", "--dt", "--range",
+                  "--json"}},
+  };
+  for (const auto& [sub, opts] : options) {
+    const Run r = tool({sub, "--help"});
+    CHECK_EXIT(0, r);
+    STRCMP_CONTAINS(sub.c_str(), r.out.c_str());
+    for (const std::string& o : opts) STRCMP_CONTAINS(o.c_str(), r.out.c_str());
+  }
+}
+
+// --- bad command lines: exit 2 ------------------------------------------------------------------
+
+TEST(Cli, BadCommandLinesExit2) {
+  {
+    const Run r = tool({"no-such-command"});
+    CHECK_EXIT(2, r);
+    CHECK_TEXT(!r.err.empty(), describe(r).c_str());
+  }
+  {
+    const Run r = tool({});
+    CHECK_EXIT(2, r);
+    STRCMP_CONTAINS("subcommand", r.err.c_str());
+  }
+  {
+    const Run r = tool({"critical-delay"});
+    CHECK_EXIT(2, r);
+    STRCMP_CONTAINS("model", r.err.c_str());
+  }
+  {
+    const Run r = tool({"critical-delay", kPaper, "--method", "nope"});
+    CHECK_EXIT(2, r);
+    STRCMP_CONTAINS("nope", r.err.c_str());
+    STRCMP_CONTAINS("discrete-pade", r.err.c_str());  // lists the known ones
+    STRCMP_EQUAL("", r.out.c_str());
+  }
+  {
+    const Run r = tool({"critical-delay", kPaper, "--pade-order", "9"});
+    CHECK_EXIT(2, r);
+    STRCMP_CONTAINS("--pade-order", r.err.c_str());
+    STRCMP_EQUAL("", r.out.c_str());
+  }
+  {
+    const Run r = tool({"critical-delay", kPaper, "--dt", "-1"});
+    CHECK_EXIT(2, r);
+    STRCMP_CONTAINS("--dt", r.err.c_str());
+    STRCMP_EQUAL("", r.out.c_str());
+  }
+  {
+    const Run r = tool({"critical-delay", kPaper, "--dt", "abc"});
+    CHECK_EXIT(2, r);
+    STRCMP_CONTAINS("--dt", r.err.c_str());
+    STRCMP_CONTAINS("abc", r.err.c_str());
+    STRCMP_EQUAL("", r.out.c_str());
+  }
+}
+
+// --- model errors: exit 2, FILE:LINE ----------------------------------------------------------
+
+TEST(Cli, NegativeMassNamesFileAndLine) {
+  const std::string path = dir + "/negative_mass.toml";
+  write_text(path, small_model({{5, "mass_kg = -1"}}));
+  const Run r = tool({"critical-delay", path});
+  CHECK_EXIT(2, r);
+  STRCMP_CONTAINS((path + ":5:").c_str(), r.err.c_str());
+  STRCMP_CONTAINS("mass_kg", r.err.c_str());
+  STRCMP_EQUAL("", r.out.c_str());
+}
+
+TEST(Cli, MissingModelFileIsNamed) {
+  const std::string path = dir + "/does_not_exist.toml";
+  const Run r = tool({"critical-delay", path});
+  CHECK_EXIT(2, r);
+  STRCMP_CONTAINS(path.c_str(), r.err.c_str());
+  STRCMP_EQUAL("", r.out.c_str());
+}
+
+TEST(Cli, ModelWithoutPhysicalStoryNamesFileAndLine) {
+  const std::string path = dir + "/all_numerical.toml";
+  write_text(path, small_model({{14, "substructure = \"numerical\""}}));
+  const Run r = tool({"critical-delay", path});
+  CHECK_EXIT(2, r);
+  const std::size_t at = r.err.find(path + ":");
+  CHECK_TEXT(at != std::string::npos, describe(r).c_str());
+  const std::size_t digit = at + path.size() + 1;
+  CHECK_TEXT(digit < r.err.size() && r.err[digit] >= '1' && r.err[digit] <= '9', describe(r).c_str());
+  STRCMP_CONTAINS("physical", r.err.c_str());
+}
+
+// --- limit --------------------------------------------------------------------------------------
+
+TEST(Cli, LimitArtifactArmsAndHoldsTheSmallerDiscreteDelay) {
+  const std::string out = dir + "/sub/limit.json";
+  const Run r = tool({"limit", kPaper, "--margin-s", "0.0005", "--out", out, "--dt", "0.00048828125"});
+  CHECK_EXIT(0, r);
+  CHECK(fs::is_regular_file(out));
+  CHECK(fs::is_regular_file(dir + "/sub/limit.hpp"));
+  // Nothing else left behind (no temporary files).
+  STRCMP_EQUAL("limit.hpp limit.json ", joined(listing(dir + "/sub")).c_str());
+
+  rths::limit::LimitArtifact a{};
+  try {
+    a = rths::analysis::read_limit_file(out);
+  } catch (const std::exception& e) {
+    FAIL(e.what());
+  }
+  const rths::analysis::FrameModel m = rths::analysis::load_model_file(kPaper);
+  const auto check = rths::limit::check_for_arming(a, rths::model::model_hash(m.stories.data(), m.stories.size()),
+                                                   1 / 2048.0, 4.0);
+  STRCMP_EQUAL(rths::limit::describe(rths::limit::ArmCheck::ok), rths::limit::describe(check));
+  CHECK(check == rths::limit::ArmCheck::ok);
+
+  const Run cd = tool({"critical-delay", kPaper, "--dt", "0.00048828125", "--json"});
+  CHECK_EXIT(0, cd);
+  const json doc = parse_json(cd.out);
+  const json& dp = result_named(doc, "discrete-pade");
+  const json& de = result_named(doc, "discrete-exact");
+  const double tp = dp.at("tau_cr_s").get<double>(), te = de.at("tau_cr_s").get<double>();
+  const bool pade_smaller = tp < te;
+  CHECK_EQUAL(bits(pade_smaller ? tp : te), bits(a.tau_cr_s));
+  CHECK(a.method == (pade_smaller ? rths::limit::Method::discrete_pade : rths::limit::Method::discrete_exact));
+  CHECK_EQUAL(bits((pade_smaller ? dp : de).at("omega_cr_rad_s").get<double>()), bits(a.omega_cr_rad_s));
+  LONGS_EQUAL((pade_smaller ? dp : de).at("critical_mode").get<int>(), a.critical_mode);
+  CHECK_EQUAL(bits(0.0005), bits(a.margin_s));
+  CHECK_EQUAL(bits(kDt1), bits(a.dt_s));
+  LONGS_EQUAL(2, a.story_count);
+
+  const json lj = parse_json(read_text(out));
+  STRCMP_EQUAL(pade_smaller ? "discrete-pade" : "discrete-exact", lj.at("method").get<std::string>().c_str());
+  CHECK_EQUAL(bits(a.tau_cr_s - a.margin_s), bits(lj.at("trip_threshold_s").get<double>()));
+  DOUBLES_EQUAL(a.tau_cr_s - 0.0005, lj.at("trip_threshold_s").get<double>(), 1e-15);
+  STRCMP_EQUAL(doc.at("model_sha256").get<std::string>().c_str(), lj.at("model_sha256").get<std::string>().c_str());
+
+  // The header carries the same bits.
+  const std::string hpp = read_text(dir + "/sub/limit.hpp");
+  STRCMP_CONTAINS("kLimitArtifact", hpp.c_str());
+  char tau_hex[64];
+  std::snprintf(tau_hex, sizeof tau_hex, ".tau_cr_s = %a,", a.tau_cr_s);
+  STRCMP_CONTAINS(tau_hex, hpp.c_str());
+}
+
+TEST(Cli, LimitMarginNotBelowTauIsBadInputAndWritesNothing) {
+  const Run r = tool({"limit", kPaper, "--margin-s", "0.1", "--out", dir + "/limit.json"});
+  CHECK_EXIT(2, r);
+  STRCMP_CONTAINS("--margin-s", r.err.c_str());
+  STRCMP_EQUAL("", joined(listing(dir)).c_str());
+}
+
+TEST(Cli, LimitWithBadModelWritesNothing) {
+  const std::string model = dir + "/bad.toml";
+  write_text(model, small_model({{5, "mass_kg = -1"}}));
+  const Run r = tool({"limit", model, "--margin-s", "0.0005", "--out", dir + "/out/limit.json"});
+  CHECK_EXIT(2, r);
+  STRCMP_CONTAINS((model + ":5:").c_str(), r.err.c_str());
+  STRCMP_EQUAL("bad.toml ", joined(listing(dir)).c_str());
+}
+
+TEST(Cli, LimitUnwritableOutputExits3) {
+  {
+    const Run r = tool({"limit", kPaper, "--margin-s", "0.0005", "--out", "/proc/rths/limit.json"});
+    CHECK_EXIT(3, r);
+    STRCMP_CONTAINS("/proc/rths", r.err.c_str());
+    CHECK_FALSE(fs::exists("/proc/rths"));
+  }
+  {
+    // The JSON can be written but the header cannot (its path is a directory): neither may
+    // remain, nor any temporary file.
+    fs::create_directory(dir + "/taken");
+    const Run r = tool({"limit", kPaper, "--margin-s", "0.0005", "--out", dir + "/limit.json", "--header", dir + "/taken"});
+    CHECK_EXIT(3, r);
+    STRCMP_CONTAINS((dir + "/taken").c_str(), r.err.c_str());
+    STRCMP_EQUAL("taken ", joined(listing(dir)).c_str());
+    CHECK(fs::is_empty(dir + "/taken"));
+  }
+}
+
+// --- locus --------------------------------------------------------------------------------------
+
+TEST(Cli, LocusWritesCsvAndDampingCrossesZeroAtTauCr) {
+  const std::string out = dir + "/locus";
+  const Run r = tool({"locus", kPaper, "--out", out, "--steps", "20"});
+  CHECK_EXIT(0, r);
+  STRCMP_CONTAINS("6.2827", r.out.c_str());
+
+  const std::map<std::string, std::string> headers = {
+      {"poles_continuous_pade.csv", "tau_s,re,im"},
+      {"poles_discrete_pade.csv", "tau_s,re,im"},
+      {"mode_tracks.csv", "method,pade_order,mode,tau_s,re,im,frequency_hz,zeta_eq"},
+      {"damping.csv",
+       "tau_s,continuous-pade1_mode1,continuous-pade1_mode2,discrete-pade1_mode1,discrete-pade1_mode2,"
+       "continuous-exact_mode1,continuous-exact_mode2,discrete-exact_mode1,discrete-exact_mode2"},
+  };
+  for (const auto& [name, header] : headers) {
+    const std::string path = out + "/" + name;
+    CHECK_TEXT(fs::is_regular_file(path), path.c_str());
+    const std::vector<std::string> l = lines_of(read_text(path));
+    CHECK_TEXT(l.size() >= 2, path.c_str());
+    STRCMP_EQUAL(header.c_str(), l[0].c_str());
+  }
+
+  const std::vector<std::string> l = lines_of(read_text(out + "/damping.csv"));
+  LONGS_EQUAL(22, l.size());  // header + 21 delays (0 .. tau_max in 20 steps)
+  const std::vector<std::string> cols = split(l[0], ',');
+  const auto col = [&](const char* name) {
+    const auto it = std::find(cols.begin(), cols.end(), name);
+    CHECK_TEXT(it != cols.end(), name);
+    return static_cast<std::size_t>(it - cols.begin());
+  };
+  const std::size_t c1 = col("continuous-pade1_mode1"), c2 = col("continuous-pade1_mode2");
+  std::vector<double> tau, z1, z2;
+  for (std::size_t i = 1; i < l.size(); ++i) {
+    const std::vector<std::string> f = split(l[i], ',');
+    LONGS_EQUAL(cols.size(), f.size());
+    tau.push_back(to_double(f[0]));
+    z1.push_back(to_double(f[c1]));
+    z2.push_back(to_double(f[c2]));
+  }
+  DOUBLES_EQUAL(0.0, tau.front(), 0.0);
+  bool crossed = false;
+  for (std::size_t k = 0; k + 1 < tau.size(); ++k) {
+    CHECK(tau[k + 1] > tau[k]);
+    CHECK_TEXT(z1[k + 1] > z1[k], l[k + 2].c_str());
+    CHECK_TEXT(z2[k + 1] < z2[k], l[k + 2].c_str());
+    if (tau[k] <= 0.0062827 && 0.0062827 < tau[k + 1]) {
+      CHECK_TEXT(z2[k] > 0.0 && z2[k + 1] < 0.0, (l[k + 1] + "\n" + l[k + 2]).c_str());
+      crossed = true;
+    }
+  }
+  CHECK_TEXT(crossed, "no pair of rows brackets tau = 6.2827 ms");
+  CHECK(z2.front() > 0.0 && z2.back() < 0.0);
+
+  if (gnuplot_installed()) {
+    const std::string png_signature = "\x89PNG\r\n\x1a\n";
+    for (const char* png : {"root_locus_s.png", "root_locus_z.png", "damping.png"}) {
+      const std::string data = read_text(out + "/" + png);
+      CHECK_TEXT(data.size() > png_signature.size() && data.compare(0, png_signature.size(), png_signature) == 0, png);
+    }
+  }
+}
+
+// --- sweep --------------------------------------------------------------------------------------
+
+TEST(Cli, SweepCsv) {
+  const std::string out = dir + "/sweep";
+  const Run r = tool({"sweep", "--out", out, "--ratio", "1", "--zeta", "0.044", "--dt", "0.005", "--points", "5", "--quiet"});
+  CHECK_EXIT(0, r);
+  CHECK_TEXT(r.err.find("sweep:") == std::string::npos, r.err.c_str());  // --quiet: no progress
+  STRCMP_CONTAINS("20 results", r.out.c_str());
+  const std::vector<std::string> l = lines_of(read_text(out + "/sweep.csv"));
+  LONGS_EQUAL(1 + 5 * 4, l.size());
+  STRCMP_EQUAL("ratio_A,zeta,omega_n_rad_s,method,pade_order,dt_s,tau_cr_s,omega_cr_rad_s,critical_mode", l[0].c_str());
+
+  std::map<std::string, std::map<std::string, double>> tau;  // omega_n -> method -> tau_cr
+  for (std::size_t i = 1; i < l.size(); ++i) {
+    const std::vector<std::string> f = split(l[i], ',');
+    LONGS_EQUAL(9, f.size());
+    DOUBLES_EQUAL(1.0, to_double(f[0]), 0.0);
+    DOUBLES_EQUAL(0.044, to_double(f[1]), 1e-15);
+    const bool discrete = f[3].starts_with("discrete");
+    if (discrete) DOUBLES_EQUAL(0.005, to_double(f[5]), 1e-15);
+    else STRCMP_EQUAL("", f[5].c_str());
+    const double t = to_double(f[6]);
+    CHECK(t > 0.0);
+    tau[f[2]][f[3]] = t;
+  }
+  LONGS_EQUAL(5, tau.size());
+  for (const auto& [omega, by_method] : tau) {
+    LONGS_EQUAL(4, by_method.size());
+    CHECK_TEXT(by_method.at("discrete-pade") <= by_method.at("continuous-pade"), ("omega_n = " + omega).c_str());
+  }
+}
+
+// --- design -------------------------------------------------------------------------------------
+
+namespace {
+json run_design_c4_c6(const std::string& dir) {
+  const Run r = run_tool({"design", kExperiment, "--story", "1", "--parameter", "mass", "--target-tau-s", "0.011,0.013", "--json"}, dir);
+  CHECK_EXIT(0, r);
+  return parse_json(r.out);
+}
+}  // namespace
+
+TEST(Cli, DesignMeetsTheTargetDelays) {
+  const json doc = run_design_c4_c6(dir);
+  const json& designs = doc.at("designs");
+  LONGS_EQUAL(2, designs.size());
+  const double targets[] = {0.011, 0.013};
+  for (std::size_t i = 0; i < 2; ++i) {
+    const json& d = designs[i];
+    DOUBLES_EQUAL(targets[i], d.at("target_tau_s").get<double>(), 0.0);
+    DOUBLES_EQUAL(targets[i], d.at("result").at("tau_cr_s").get<double>(), 1e-9);
+    STRCMP_EQUAL("discrete-pade", d.at("result").at("method").get<std::string>().c_str());
+    CHECK(d.at("value").get<double>() > 0.0);
+  }
+  // A longer target delay needs a heavier numerical story.
+  CHECK(designs[1].at("value").get<double>() > designs[0].at("value").get<double>());
+}
+
+TEST(Cli, DesignCriticalFrequenciesMatchThePaperCasesC4C6) {
+  const json doc = run_design_c4_c6(dir);
+  const json& designs = doc.at("designs");
+  LONGS_EQUAL(2, designs.size());
+  // At exactly 11 and 13 ms every method gives about 0.05 rad/s above the paper's printed 45.60 and
+  // 44.01 (discrete-pade: 45.643, 44.065; an independent exact solve agrees with the tool). The
+  // paper's frequencies are those of tau_cr about 0.06 ms longer, i.e. of its rounded numerical
+  // masses; docs/validation.md shows the numbers. The tolerance covers that offset, no more.
+  DOUBLES_EQUAL(45.60, designs[0].at("result").at("omega_cr_rad_s").get<double>(), 0.06);  // C-6, 11 ms
+  DOUBLES_EQUAL(44.01, designs[1].at("result").at("omega_cr_rad_s").get<double>(), 0.06);  // C-4, 13 ms
+}
+
+TEST(Cli, DesignUnreachableTargetExits4) {
+  const Run r = tool({"design", kExperiment, "--story", "1", "--parameter", "mass", "--target-tau-s", "10", "--range", "1,2"});
+  CHECK_EXIT(4, r);
+  STRCMP_CONTAINS("no mass of story 1", r.err.c_str());
+  STRCMP_CONTAINS("10000 ms", r.err.c_str());
+  STRCMP_CONTAINS("--range", r.err.c_str());
+}
