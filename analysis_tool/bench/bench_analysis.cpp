@@ -1,1 +1,80 @@
-int main() { return 0; }
+// Benchmark of rths-analyze's computations (docs/performance.md). Single-threaded; each figure is
+// the median of repeated runs of the same computation.
+//   build/analysis_tool/rths-bench-analysis [--quick]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <vector>
+
+#include "frame_matrices.hpp"
+#include "generated_models.hpp"
+#include "methods.hpp"
+#include "sweep.hpp"
+
+using namespace rths::analysis;
+
+namespace {
+
+double median_ms(int reps, const std::function<void()>& fn) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    const auto a = std::chrono::steady_clock::now();
+    fn();
+    t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const int reps = quick ? 3 : 15;
+  volatile double sink = 0.0;
+
+  // 1. One model, all four methods (critical mode traced, as `critical-delay` does).
+  {
+    TwoDofSplit p;  // the paper's 2-DOF: 5 Hz stories, 4.4 %, equal masses
+    p.dt_s = 10.0 / 2048;
+    const FrameModel m = make_two_dof(p);
+    const auto methods = select_methods(std::nullopt, 1, p.dt_s);
+    const double all = median_ms(reps * 20, [&] { sink = sink + run_methods(m, methods).front().tau_cr_s; });
+    std::printf("paper 2-DOF, all four methods (modes traced): %.3f ms\n", all);
+    for (const DelayModel& d : methods) {
+      const double t = median_ms(reps * 20, [&] { sink = sink + run_methods(m, {d}).front().tau_cr_s; });
+      std::printf("  %-17s %.3f ms\n", d.method_name().c_str(), t);
+    }
+  }
+
+  // 2. The whole Fig. 20 + 21 study: 4 A x 3 zeta x 150 w_n x (2 continuous + 3 dt x 2 discrete).
+  {
+    SweepOptions opt;  // defaults are the study's grid
+    std::size_t n = 0;
+    const double t = median_ms(quick ? 1 : 5, [&] { n = run_sweep(opt).size(); });
+    std::printf("Fig. 20+21 study: %zu critical delays in %.1f ms (%.1f us each)\n", n, t, 1e3 * t / static_cast<double>(n));
+    opt.trace_modes = true;
+    const double tt = median_ms(quick ? 1 : 3, [&] { n = run_sweep(opt).size(); });
+    std::printf("  with every critical mode traced: %.1f ms\n", tt);
+  }
+
+  // 3. Scaling: discrete tau_cr of uniform frames (top story physical), dt = 1/2048 s.
+  std::printf("uniform frames, discrete-pade tau_cr at dt = 1/2048 s:\n");
+  std::printf("  %7s %12s %16s %16s\n", "stories", "tau_cr [ms]", "tau_cr only [ms]", "+ mode trace [ms]");
+  for (int n : {5, 10, 20, 50, 100}) {
+    const FrameModel m = make_uniform_frame(n, 1);
+    const FrameMatrices f = assemble_frame(m.stories);
+    const DelayModel d{Domain::discrete, DelayKind::pade, 1, 1.0 / 2048};
+    CriticalDelayOptions plain;
+    plain.trace_mode = false;
+    CriticalDelayResult r;
+    const int rr = n >= 50 ? std::max(3, reps / 3) : reps;
+    const double t0 = median_ms(rr, [&] { r = critical_delay(f, d, 4.0, plain); });
+    const double t1 = median_ms(rr, [&] { r = critical_delay(f, d, 4.0); });
+    std::printf("  %7d %12.4f %16.2f %16.2f  (mode %d)\n", n, r.tau_cr_s * 1e3, t0, t1, r.critical_mode);
+  }
+  return sink > 0.0 ? 0 : 1;
+}

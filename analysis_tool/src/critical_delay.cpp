@@ -1,6 +1,6 @@
 #include "critical_delay.hpp"
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -61,14 +61,25 @@ const char* to_string(CrossingDirection d) {
 }
 
 cd root_sensitivity(const LoopModel& L, const DelayModel& d, cd sigma, double tau) {
-  const TMatrices t = characteristic(L, d, sigma, tau);
-  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(t.T, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Index last = t.T.cols() - 1;
-  const Eigen::VectorXcd v = svd.matrixV().col(last);
-  const Eigen::VectorXcd w = svd.matrixU().col(last);
-  const cd num = w.dot(t.dT_dtau * v);   // dot() conjugates w
-  const cd den = w.dot(t.dT_dsigma * v);
-  return -num / den;
+  // On a root, det(I + h G(sigma)) = 0: an eigenvalue mu of the r x r interface transfer G
+  // equals -1/h. Differentiating 1 + h(sigma, tau) mu(sigma) = 0 gives
+  //   d sigma / d tau = -h_tau mu / (h_sigma mu + h mu'),
+  // with mu' by a central difference of the analytic mu (O(r^3 + M^3) work, no SVD of T).
+  const DelayValue h = evaluate_delay(d, sigma, tau);
+  const cd target = -1.0 / h.h;
+  auto mu_near = [&](cd s) {
+    const Eigen::MatrixXcd G = interface_transfer(L, s);
+    if (G.rows() == 1) return G(0, 0);
+    Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(G, false);
+    cd best = es.eigenvalues()(0);
+    for (Eigen::Index i = 1; i < es.eigenvalues().size(); ++i)
+      if (std::abs(es.eigenvalues()(i) - target) < std::abs(best - target)) best = es.eigenvalues()(i);
+    return best;
+  };
+  const double eps = 1e-6 * std::max(std::abs(sigma), L.domain == Domain::discrete ? 1.0 : 1e-3);
+  const cd mu = mu_near(sigma);
+  const cd dmu = (mu_near(sigma + eps) - mu_near(sigma - eps)) / (2.0 * eps);
+  return -h.dh_dtau * mu / (h.dh_dsigma * mu + h.h * dmu);
 }
 
 std::optional<cd> continue_root(const LoopModel& L, const DelayModel& d, cd sigma, double tau_from,

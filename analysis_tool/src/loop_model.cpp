@@ -35,23 +35,27 @@ NearestUnit nearest_unit_eigenvalue(const LoopModel& L, double omega) {
   return best;
 }
 
-// Newton on f(w) = log|mu(w)| from a candidate; derivative by central difference.
+// Chord-Newton on f(w) = log|mu(w)| from a candidate (already accurate to ~1e-10 from the
+// eigenproblem): the derivative is taken once by central difference, then each iteration costs
+// one evaluation of G. Stops at the rounding floor rather than a fixed tolerance, which the
+// noise in log|mu| (~1e-14) may never meet.
 bool refine_crossing(const LoopModel& L, double& omega, double omega_max) {
-  for (int it = 0; it < 30; ++it) {
-    const NearestUnit f = nearest_unit_eigenvalue(L, omega);
-    if (std::abs(f.log_mod) < 1e-13) return true;
-    const double h = 1e-7 * std::max(omega, 1e-3);
-    const double df =
-        (nearest_unit_eigenvalue(L, omega + h).log_mod - nearest_unit_eigenvalue(L, omega - h).log_mod) /
-        (2.0 * h);
-    if (!std::isfinite(df) || df == 0.0) break;
-    double step = -f.log_mod / df;
-    step = std::clamp(step, -0.05 * omega, 0.05 * omega);  // candidates are already close
-    omega += step;
-    if (!(omega > 0.0) || omega > omega_max) return false;
-    if (std::abs(step) < 1e-14 * omega) break;
+  const double h = 1e-7 * std::max(omega, 1e-3);
+  const double df =
+      (nearest_unit_eigenvalue(L, omega + h).log_mod - nearest_unit_eigenvalue(L, omega - h).log_mod) / (2.0 * h);
+  double f = nearest_unit_eigenvalue(L, omega).log_mod;
+  if (std::isfinite(df) && df != 0.0) {
+    for (int it = 0; it < 12 && std::abs(f) > 1e-14; ++it) {
+      const double step = std::clamp(-f / df, -0.05 * omega, 0.05 * omega);  // candidates are close
+      const double next = omega + step;
+      if (!(next > 0.0) || next > omega_max) return false;
+      const double fn = nearest_unit_eigenvalue(L, next).log_mod;
+      if (std::abs(fn) >= std::abs(f)) break;  // no more progress: at the noise floor
+      omega = next;
+      f = fn;
+    }
   }
-  return std::abs(nearest_unit_eigenvalue(L, omega).log_mod) < 1e-9;
+  return std::abs(f) < 1e-9;
 }
 
 }  // namespace
