@@ -46,6 +46,12 @@ double effective_dt(const FrameModel& m, const std::optional<double>& dt) {
   return *dt;
 }
 
+std::string format_seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g s", s);
+  return buf;
+}
+
 void write_or_fail(const std::string& dir, const OutputFiles& files) {
   try {
     write_outputs(dir, files);
@@ -245,7 +251,7 @@ int run(int argc, char** argv) {
     doc["designs"] = nlohmann::json::array();
     std::ostringstream table;
     table << "story " << story << " " << parameter << " for a target tau_cr (" << req.method.method_name()
-          << (req.method.domain == Domain::discrete ? ", dt = " + std::to_string(req.method.dt_s) + " s" : "") << ")\n";
+          << (req.method.domain == Domain::discrete ? ", dt = " + format_seconds(req.method.dt_s) : "") << ")\n";
     char line[200];
     std::snprintf(line, sizeof line, "%14s %16s %14s %18s %14s\n", "target [ms]", parameter.c_str(), "tau_cr [ms]",
                   "omega_cr [rad/s]", "critical mode");

@@ -610,16 +610,28 @@ TEST(Cli, DesignMeetsTheTargetDelays) {
   CHECK(designs[1].at("value").get<double>() > designs[0].at("value").get<double>());
 }
 
-TEST(Cli, DesignCriticalFrequenciesMatchThePaperCasesC4C6) {
+TEST(Cli, DesignedMassReproducesItsTargetThroughCriticalDelay) {
+  // Close the loop through the other command: the mass `design` returns, put into the model file,
+  // gives the target tau_cr from `critical-delay`. (The paper's C-4/C-6 frequencies are checked
+  // with their actual masses in test_critical_delay.cpp, ExperimentFrame.)
   const json doc = run_design_c4_c6(dir);
   const json& designs = doc.at("designs");
   LONGS_EQUAL(2, designs.size());
-  // At exactly 11 and 13 ms every method gives about 0.05 rad/s above the paper's printed 45.60 and
-  // 44.01 (discrete-pade: 45.643, 44.065; an independent exact solve agrees with the tool). The
-  // paper's frequencies are those of tau_cr about 0.06 ms longer, i.e. of its rounded numerical
-  // masses; docs/validation.md shows the numbers. The tolerance covers that offset, no more.
-  DOUBLES_EQUAL(45.60, designs[0].at("result").at("omega_cr_rad_s").get<double>(), 0.06);  // C-6, 11 ms
-  DOUBLES_EQUAL(44.01, designs[1].at("result").at("omega_cr_rad_s").get<double>(), 0.06);  // C-4, 13 ms
+  for (const json& d : designs) {
+    std::string model = read_text(std::string(RTHS_SOURCE_DIR) + "/examples/experiment_frame.toml");
+    const std::string from = "mass_kg = 5.28                # mN";
+    const std::size_t at = model.find(from);
+    CHECK(at != std::string::npos);
+    char mass[64];
+    std::snprintf(mass, sizeof mass, "mass_kg = %.17g", d.at("value").get<double>());
+    model.replace(at, from.size(), mass);
+    const std::string path = dir + "/designed.toml";
+    write_text(path, model);
+    const Run r = tool({"critical-delay", path, "--method", "discrete-pade", "--json"});
+    CHECK_EXIT(0, r);
+    const json res = json::parse(r.out).at("results").at(0);
+    DOUBLES_EQUAL(d.at("target_tau_s").get<double>(), res.at("tau_cr_s").get<double>(), 1e-9);
+  }
 }
 
 TEST(Cli, DesignUnreachableTargetExits4) {

@@ -332,3 +332,34 @@ TEST(ModeTracking, Mode1DampingRisesAndMode2FallsWithDelay) {
     CHECK_TRUE(equivalent_damping(L, *p2) < equivalent_damping(L, start[1]));
   }
 }
+
+// The paper's experiment frame (Table 5): physical upper story 5.28 kg, 5.8 Hz, 4.4 %; numerical
+// lower story 5.8 Hz, 4.4 %, mass chosen per case; dt = 1/2048 s. The printed critical
+// frequencies of C-4 (44.01 rad/s) and C-6 (45.60 rad/s) are those of round masses, 35 and 25 kg,
+// whose tau_cr (13.09 and 11.04 ms) the paper rounds to 13 and 11 ms (docs/validation.md).
+TEST_GROUP(ExperimentFrame){};
+
+namespace {
+
+std::vector<rths::model::Story> experiment(double mass_n) {
+  const double w = 2 * M_PI * 5.8, kn = mass_n * w * w, kp = 5.28 * w * w;
+  using rths::model::Substructure;
+  return {{mass_n, kn, 2 * 0.044 * std::sqrt(kn * mass_n), Substructure::numerical, Substructure::numerical},
+          {5.28, kp, 2 * 0.044 * std::sqrt(kp * 5.28), Substructure::physical, Substructure::physical}};
+}
+
+}  // namespace
+
+TEST(ExperimentFrame, CaseC4With35kg) {
+  const auto r = tau_of(experiment(35.0), Domain::discrete, DelayKind::pade, 1.0 / 2048);
+  DOUBLES_EQUAL(44.01, r.omega_cr_rad_s, 0.02);
+  DOUBLES_EQUAL(13.0, r.tau_cr_s / kMs, 0.1);
+  LONGS_EQUAL(2, r.critical_mode);
+}
+
+TEST(ExperimentFrame, CaseC6With25kg) {
+  const auto r = tau_of(experiment(25.0), Domain::discrete, DelayKind::pade, 1.0 / 2048);
+  DOUBLES_EQUAL(45.60, r.omega_cr_rad_s, 0.02);
+  DOUBLES_EQUAL(11.0, r.tau_cr_s / kMs, 0.05);
+  LONGS_EQUAL(2, r.critical_mode);
+}
