@@ -143,40 +143,40 @@ int inherent_mode_of(const LoopModel& L, cd sigma, double* mode_hz) {
   return best;
 }
 
-CriticalDelayResult critical_delay(const FrameMatrices& f, const DelayModel& method, double lambda,
-                                   const CriticalDelayOptions& opt) {
+namespace {
+
+// tau_cr of one delay model from the loop's boundary crossings (shared by every model of the loop).
+CriticalDelayResult from_crossings(const LoopModel& L, bool stable_without_delay,
+                                   const std::vector<BoundaryCrossing>& crossings, const DelayModel& method,
+                                   double lambda, const CriticalDelayOptions& opt) {
   CriticalDelayResult res;
   res.method = method;
   res.lambda = lambda;
-  const LoopModel L =
-      method.domain == Domain::continuous ? continuous_loop(f) : discrete_loop(f, method.dt_s, lambda);
-
-  for (const cd& p : undelayed_poles(L)) {
-    const bool unstable = L.domain == Domain::continuous ? p.real() >= 0.0 : std::abs(p) >= 1.0;
-    if (unstable) {
-      res.unstable_without_delay = true;
-      res.found = true;
-      return res;  // tau_cr = 0
-    }
+  if (!stable_without_delay) {
+    res.unstable_without_delay = true;
+    res.found = true;
+    return res;  // tau_cr = 0
   }
-
-  for (const BoundaryCrossing& x : boundary_crossings(L)) {
+  for (const BoundaryCrossing& x : crossings) {
     for (double tau : delays_for_phase(method, x.omega, x.phase, opt.tau_max_s)) {
       DelayCrossing c;
       c.tau_s = tau;
       c.omega_rad_s = x.omega;
       c.sigma = x.sigma;
-      const cd ds = root_sensitivity(L, method, x.sigma, tau);
-      c.rate = L.domain == Domain::continuous ? ds.real() : (std::conj(x.sigma) * ds).real() / std::abs(x.sigma);
-      const double tol = 1e-9 * std::abs(ds);
-      c.direction = c.rate > tol    ? CrossingDirection::destabilising
-                    : c.rate < -tol ? CrossingDirection::stabilising
-                                    : CrossingDirection::tangent;
       res.crossings.push_back(c);
     }
   }
   std::sort(res.crossings.begin(), res.crossings.end(),
             [](const DelayCrossing& a, const DelayCrossing& b) { return a.tau_s < b.tau_s; });
+  if (res.crossings.size() > kReportedCrossings) res.crossings.resize(kReportedCrossings);
+  for (DelayCrossing& c : res.crossings) {
+    const cd ds = root_sensitivity(L, method, c.sigma, c.tau_s);
+    c.rate = L.domain == Domain::continuous ? ds.real() : (std::conj(c.sigma) * ds).real() / std::abs(c.sigma);
+    const double tol = 1e-9 * std::abs(ds);
+    c.direction = c.rate > tol    ? CrossingDirection::destabilising
+                  : c.rate < -tol ? CrossingDirection::stabilising
+                                  : CrossingDirection::tangent;
+  }
   if (res.crossings.empty()) return res;
 
   const DelayCrossing& first = res.crossings.front();
@@ -190,6 +190,46 @@ CriticalDelayResult critical_delay(const FrameMatrices& f, const DelayModel& met
       res.critical_mode = inherent_mode_of(L, *origin, &res.critical_mode_hz);
   }
   return res;
+}
+
+bool stable(const LoopModel& L) {
+  for (const cd& p : undelayed_poles(L))
+    if (L.domain == Domain::continuous ? p.real() >= 0.0 : std::abs(p) >= 1.0) return false;
+  return true;
+}
+
+}  // namespace
+
+std::vector<CriticalDelayResult> critical_delays(const FrameMatrices& f, const std::vector<DelayModel>& methods,
+                                                 double lambda, const CriticalDelayOptions& opt) {
+  struct Loop {
+    Domain domain;
+    double dt;
+    LoopModel model;
+    bool stable;
+    std::vector<BoundaryCrossing> crossings;
+  };
+  std::vector<Loop> loops;
+  std::vector<CriticalDelayResult> out;
+  out.reserve(methods.size());
+  for (const DelayModel& m : methods) {
+    const double dt = m.domain == Domain::discrete ? m.dt_s : 0.0;
+    auto it = std::find_if(loops.begin(), loops.end(), [&](const Loop& l) { return l.domain == m.domain && l.dt == dt; });
+    if (it == loops.end()) {
+      LoopModel L = m.domain == Domain::continuous ? continuous_loop(f) : discrete_loop(f, dt, lambda);
+      const bool st = stable(L);
+      std::vector<BoundaryCrossing> xs = st ? boundary_crossings(L) : std::vector<BoundaryCrossing>{};
+      loops.push_back({m.domain, dt, std::move(L), st, std::move(xs)});
+      it = std::prev(loops.end());
+    }
+    out.push_back(from_crossings(it->model, it->stable, it->crossings, m, lambda, opt));
+  }
+  return out;
+}
+
+CriticalDelayResult critical_delay(const FrameMatrices& f, const DelayModel& method, double lambda,
+                                   const CriticalDelayOptions& opt) {
+  return critical_delays(f, {method}, lambda, opt).front();
 }
 
 }  // namespace rths::analysis

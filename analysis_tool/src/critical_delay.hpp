@@ -25,6 +25,8 @@ struct DelayCrossing {
   double rate = 0.0;            // d Re(s)/d tau [1/s^2] or d|z|/d tau [1/s]
 };
 
+inline constexpr std::size_t kReportedCrossings = 8;
+
 struct CriticalDelayResult {
   DelayModel method;
   double lambda = 4.0;                 // discrete methods
@@ -37,7 +39,7 @@ struct CriticalDelayResult {
   double critical_mode_hz = 0.0;       // that mode's undelayed natural frequency
   CrossingDirection direction = CrossingDirection::tangent;
   double rate = 0.0;
-  std::vector<DelayCrossing> crossings;  // every crossing with tau <= tau_max, ascending in tau
+  std::vector<DelayCrossing> crossings;  // the first kReportedCrossings crossings, ascending in tau
 };
 
 struct CriticalDelayOptions {
@@ -47,6 +49,11 @@ struct CriticalDelayOptions {
 
 CriticalDelayResult critical_delay(const FrameMatrices& f, const DelayModel& method, double lambda,
                                    const CriticalDelayOptions& opt = {});
+
+// Several methods on one frame. Methods that share a loop (same domain and dt) share its boundary
+// crossings, which are most of the cost: the four methods cost two eigen-solves, not four.
+std::vector<CriticalDelayResult> critical_delays(const FrameMatrices& f, const std::vector<DelayModel>& methods,
+                                                 double lambda, const CriticalDelayOptions& opt = {});
 
 // Continuation of one closed-loop root in tau (Newton on det T with the trace formula).
 // Returns the root at tau_to, or nothing if the path left the finite plane or Newton failed.

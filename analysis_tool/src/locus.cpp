@@ -29,7 +29,7 @@ LocusData compute_locus(const FrameModel& model, const LocusOptions& opt) {
   d.pade_order = opt.pade_order;
   const FrameMatrices f = assemble_frame(model.stories);
   const std::vector<DelayModel> methods = select_methods(std::nullopt, opt.pade_order, opt.dt_s);
-  for (const DelayModel& m : methods) d.critical.push_back(critical_delay(f, m, model.integration.lambda));
+  d.critical = critical_delays(f, methods, model.integration.lambda);
 
   double tau_max = opt.tau_max_s;
   if (tau_max <= 0.0) {

@@ -35,11 +35,7 @@ std::vector<DelayModel> select_methods(const std::optional<std::string>& name, i
 
 std::vector<CriticalDelayResult> run_methods(const FrameModel& model, const std::vector<DelayModel>& methods,
                                              const CriticalDelayOptions& opt) {
-  const FrameMatrices f = assemble_frame(model.stories);
-  std::vector<CriticalDelayResult> out;
-  out.reserve(methods.size());
-  for (const DelayModel& m : methods) out.push_back(critical_delay(f, m, model.integration.lambda, opt));
-  return out;
+  return critical_delays(assemble_frame(model.stories), methods, model.integration.lambda, opt);
 }
 
 nlohmann::json result_to_json(const CriticalDelayResult& r) {
@@ -58,7 +54,6 @@ nlohmann::json result_to_json(const CriticalDelayResult& r) {
   j["crossing_rate"] = r.rate;
   nlohmann::json xs = nlohmann::json::array();
   for (const DelayCrossing& c : r.crossings) {
-    if (xs.size() >= 8) break;
     xs.push_back({{"tau_s", c.tau_s}, {"omega_rad_s", c.omega_rad_s}, {"direction", to_string(c.direction)}});
   }
   j["first_crossings"] = xs;

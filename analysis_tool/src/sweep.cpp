@@ -28,15 +28,13 @@ std::vector<SweepRow> run_sweep(const SweepOptions& opt, const std::function<voi
         p.zeta = zeta;
         p.lambda = opt.lambda;
         const FrameMatrices f = assemble_frame(make_two_dof(p).stories);
-        auto add = [&](const DelayModel& m) {
-          rows.push_back({A, zeta, wn, critical_delay(f, m, opt.lambda, cdo)});
-        };
-        add({Domain::continuous, DelayKind::pade, opt.pade_order, 0.0});
-        add({Domain::continuous, DelayKind::exact, opt.pade_order, 0.0});
+        std::vector<DelayModel> methods = {{Domain::continuous, DelayKind::pade, opt.pade_order, 0.0},
+                                           {Domain::continuous, DelayKind::exact, opt.pade_order, 0.0}};
         for (double dt : opt.dts) {
-          add({Domain::discrete, DelayKind::pade, opt.pade_order, dt});
-          add({Domain::discrete, DelayKind::exact, opt.pade_order, dt});
+          methods.push_back({Domain::discrete, DelayKind::pade, opt.pade_order, dt});
+          methods.push_back({Domain::discrete, DelayKind::exact, opt.pade_order, dt});
         }
+        for (CriticalDelayResult& r : critical_delays(f, methods, opt.lambda, cdo)) rows.push_back({A, zeta, wn, std::move(r)});
         if (progress) progress(++done, total);
       }
     }
