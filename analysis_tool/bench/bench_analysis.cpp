@@ -1,5 +1,6 @@
 // Benchmark of rths-analyze's computations (docs/performance.md). Single-threaded; each figure is
-// the median of repeated runs of the same computation.
+// "median (min)" of repeated runs of the same computation: the machine is shared, the minimum is
+// the cost without interference, the median what a user sees.
 //   build/analysis_tool/rths-bench-analysis [--quick]
 
 #include <algorithm>
@@ -18,7 +19,11 @@ using namespace rths::analysis;
 
 namespace {
 
-double median_ms(int reps, const std::function<void()>& fn) {
+struct Timing {
+  double median_ms, min_ms;
+};
+
+Timing time_ms(int reps, const std::function<void()>& fn) {
   std::vector<double> t;
   for (int i = 0; i < reps; ++i) {
     const auto a = std::chrono::steady_clock::now();
@@ -26,7 +31,7 @@ double median_ms(int reps, const std::function<void()>& fn) {
     t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
   }
   std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
+  return {t[t.size() / 2], t.front()};
 }
 
 }  // namespace
@@ -42,11 +47,11 @@ int main(int argc, char** argv) {
     p.dt_s = 10.0 / 2048;
     const FrameModel m = make_two_dof(p);
     const auto methods = select_methods(std::nullopt, 1, p.dt_s);
-    const double all = median_ms(reps * 20, [&] { sink = sink + run_methods(m, methods).front().tau_cr_s; });
-    std::printf("paper 2-DOF, all four methods (modes traced): %.3f ms\n", all);
+    const Timing all = time_ms(reps * 20, [&] { sink = sink + run_methods(m, methods).front().tau_cr_s; });
+    std::printf("paper 2-DOF, all four methods (modes traced): %.3f (%.3f) ms\n", all.median_ms, all.min_ms);
     for (const DelayModel& d : methods) {
-      const double t = median_ms(reps * 20, [&] { sink = sink + run_methods(m, {d}).front().tau_cr_s; });
-      std::printf("  %-17s %.3f ms\n", d.method_name().c_str(), t);
+      const Timing t = time_ms(reps * 20, [&] { sink = sink + run_methods(m, {d}).front().tau_cr_s; });
+      std::printf("  %-17s %.3f (%.3f) ms\n", d.method_name().c_str(), t.median_ms, t.min_ms);
     }
   }
 
@@ -54,16 +59,17 @@ int main(int argc, char** argv) {
   {
     SweepOptions opt;  // defaults are the study's grid
     std::size_t n = 0;
-    const double t = median_ms(quick ? 1 : 5, [&] { n = run_sweep(opt).size(); });
-    std::printf("Fig. 20+21 study: %zu critical delays in %.1f ms (%.1f us each)\n", n, t, 1e3 * t / static_cast<double>(n));
+    const Timing t = time_ms(quick ? 1 : 7, [&] { n = run_sweep(opt).size(); });
+    std::printf("Fig. 20+21 study: %zu critical delays in %.1f (%.1f) ms, %.1f us each\n", n, t.median_ms, t.min_ms,
+                1e3 * t.median_ms / static_cast<double>(n));
     opt.trace_modes = true;
-    const double tt = median_ms(quick ? 1 : 3, [&] { n = run_sweep(opt).size(); });
-    std::printf("  with every critical mode traced: %.1f ms\n", tt);
+    const Timing tt = time_ms(quick ? 1 : 3, [&] { n = run_sweep(opt).size(); });
+    std::printf("  with every critical mode traced: %.1f (%.1f) ms\n", tt.median_ms, tt.min_ms);
   }
 
   // 3. Scaling: discrete tau_cr of uniform frames (top story physical), dt = 1/2048 s.
   std::printf("uniform frames, discrete-pade tau_cr at dt = 1/2048 s:\n");
-  std::printf("  %7s %12s %16s %16s\n", "stories", "tau_cr [ms]", "tau_cr only [ms]", "+ mode trace [ms]");
+  std::printf("  %7s %12s %22s %22s\n", "stories", "tau_cr [ms]", "tau_cr only [ms]", "+ mode trace [ms]");
   for (int n : {5, 10, 20, 50, 100}) {
     const FrameModel m = make_uniform_frame(n, 1);
     const FrameMatrices f = assemble_frame(m.stories);
@@ -71,10 +77,11 @@ int main(int argc, char** argv) {
     CriticalDelayOptions plain;
     plain.trace_mode = false;
     CriticalDelayResult r;
-    const int rr = n >= 50 ? std::max(3, reps / 3) : reps;
-    const double t0 = median_ms(rr, [&] { r = critical_delay(f, d, 4.0, plain); });
-    const double t1 = median_ms(rr, [&] { r = critical_delay(f, d, 4.0); });
-    std::printf("  %7d %12.4f %16.2f %16.2f  (mode %d)\n", n, r.tau_cr_s * 1e3, t0, t1, r.critical_mode);
+    const int rr = n >= 100 ? std::max(3, reps / 3) : reps;
+    const Timing t0 = time_ms(rr, [&] { r = critical_delay(f, d, 4.0, plain); });
+    const Timing t1 = time_ms(rr, [&] { r = critical_delay(f, d, 4.0); });
+    std::printf("  %7d %12.4f %14.2f (%6.2f) %14.2f (%6.2f)  mode %d\n", n, r.tau_cr_s * 1e3, t0.median_ms, t0.min_ms,
+                t1.median_ms, t1.min_ms, r.critical_mode);
   }
   return sink > 0.0 ? 0 : 1;
 }
