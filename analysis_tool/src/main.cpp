@@ -278,26 +278,25 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
+int report(const std::exception& e, int code) {
+  std::cerr << "rths-analyze: " << (code == kInternal ? "internal error: " : "") << e.what() << "\n";
+  return code;
+}
+
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const ModelFileError& e) {
-    std::cerr << "rths-analyze: " << e.what() << "\n";
-    return kBadInput;
+    return report(e, kBadInput);
   } catch (const BadInput& e) {
-    std::cerr << "rths-analyze: " << e.what() << "\n";
-    return kBadInput;
+    return report(e, kBadInput);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "rths-analyze: " << e.what() << "\n";
-    return kBadInput;
+    return report(e, kBadInput);
   } catch (const WriteFailed& e) {
-    std::cerr << "rths-analyze: " << e.what() << "\n";
-    return kWriteFailed;
+    return report(e, kWriteFailed);
   } catch (const NoAnswer& e) {
-    std::cerr << "rths-analyze: " << e.what() << "\n";
-    return kNoAnswer;
+    return report(e, kNoAnswer);
   } catch (const std::exception& e) {
-    std::cerr << "rths-analyze: internal error: " << e.what() << "\n";
-    return kInternal;
+    return report(e, kInternal);
   }
 }

@@ -1,24 +1,14 @@
 #include "rths/model/model_hash.hpp"
 
-#include <bit>
+#include "rths/crypto/canonical_encoding.hpp"
+
 #include <cstdint>
 
 namespace rths::model {
 namespace {
 
-// Writes value little-endian byte by byte, so the encoding does not depend on the host.
-template <typename UInt>
-void update_le(crypto::Sha256& hasher, UInt value) {
-  std::uint8_t bytes[sizeof(UInt)];
-  for (std::size_t i = 0; i < sizeof(UInt); ++i) {
-    bytes[i] = static_cast<std::uint8_t>(value >> (8 * i));
-  }
-  hasher.update(bytes, sizeof bytes);
-}
-
-void update_double(crypto::Sha256& hasher, double value) {
-  update_le(hasher, std::bit_cast<std::uint64_t>(value));
-}
+using crypto::update_double;
+using crypto::update_le;
 
 }  // namespace
 
