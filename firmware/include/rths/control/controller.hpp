@@ -1,0 +1,378 @@
+#pragma once
+// The hybrid-test controller: one tick of the numerical substructure, delay compensation and the
+// protections, behind an explicit state machine. The same code runs on a microcontroller, in
+// rths-controller on Linux and in the offline rig-mode emulation.
+//
+// Lifecycle (ros2_control style; every transition is a method, none happens behind the caller):
+//   configure()  any state but RUNNING -> IDLE. Builds the substructure from the story model and
+//                computes every coefficient; the only step that does real work before the test.
+//   arm(limit)   IDLE -> ARMED, after check_for_arming (integrity, model hash, dt, lambda);
+//                refused with the reason otherwise. With the interlock off no limit is needed.
+//   start()      ARMED -> RUNNING.
+//   tick(in)     RUNNING: integrate, compensate, command, monitor. A protection trip latches
+//                TRIPPED(reason); finish() (the record ended) goes to COMPLETED. Both ramp the
+//                command to the safe position over ramp_time_s (half cosine, never a step).
+//                In IDLE / ARMED the command holds the safe position.
+//   stop()       RUNNING -> TRIPPED(operator_stop).
+//   reset()      COMPLETED / TRIPPED -> IDLE once the ramp has finished.
+// Nothing else moves the actuator. No heap, no exceptions; Scalar = float, double or
+// rths::fixed::Q (the integrator's arithmetic); the monitors work in double.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "rths/control/delay_compensation.hpp"
+#include "rths/control/delay_estimator.hpp"
+#include "rths/control/scalar.hpp"
+#include "rths/control/substructure.hpp"
+#include "rths/control/substructure_from_model.hpp"
+#include "rths/control/trip.hpp"
+#include "rths/limit/limit_artifact.hpp"
+#include "rths/model/model_hash.hpp"
+
+namespace rths::control {
+
+struct ControllerConfig {
+  CompensationMode compensation = CompensationMode::none;
+  int polynomial_order = 2;            // 0..3, for polynomial and adaptive compensation
+  double compensated_delay_s = 0.0;    // polynomial mode: the delay to compensate
+  bool interlock = true;               // tau_cr interlock and energy indicator (limits always apply)
+  double delay_confirm_s = 0.10;       // residual delay >= threshold this long -> trip
+  double energy_window_s = 0.25;       // energy indicator window
+  double energy_ratio_limit = 1.0;     // net injected energy per window / mechanical energy
+  int energy_confirm_windows = 2;      // consecutive windows over the limit -> trip
+  double energy_floor_J = 1e-9;        // below this mechanical energy the indicator rests
+  double stroke_limit_m = 0.1;         // |command| and |measured displacement|
+  double force_limit_N = 1e4;          // |measured force|
+  int stale_feedback_ticks = 8;        // consecutive ticks without fresh feedback -> trip
+  double deadline_s = 0.0;             // tick budget; 0: not monitored
+  double ramp_time_s = 0.5;
+  double safe_position_m = 0.0;
+  DelayEstimatorConfig actuator_estimator{};   // actuator delay (adaptive compensation)
+  DelayEstimatorConfig residual_estimator{};   // residual loop delay (interlock)
+};
+
+template <int R>
+struct TickInput {
+  Eigen::Matrix<double, R, 1> measured_displacement_m = Eigen::Matrix<double, R, 1>::Zero();
+  Eigen::Matrix<double, R, 1> measured_force_N = Eigen::Matrix<double, R, 1>::Zero();
+  bool feedback_fresh = true;   // a new, valid feedback frame arrived since the last tick
+  double ground_accel_mps2 = 0.0;
+  double last_tick_duration_s = 0.0;  // measured by the HAL; checked against deadline_s
+};
+
+template <int R>
+struct TickOutput {
+  Eigen::Matrix<double, R, 1> command_m = Eigen::Matrix<double, R, 1>::Zero();
+  State state = State::idle;
+  TripReason trip_reason = TripReason::none;
+};
+
+enum class ConfigureStatus : std::uint8_t { ok, running, bad_model, bad_substructure, bad_config };
+
+enum class ArmStatus : std::uint8_t {
+  ok,
+  not_idle,           // arm() only from IDLE
+  limit_required,     // the interlock is on and no limit artifact was given
+  artifact_rejected,  // check_for_arming refused it: see last_arm_check()
+};
+
+inline const char* describe(ArmStatus s) {
+  switch (s) {
+    case ArmStatus::ok: return "armed";
+    case ArmStatus::not_idle: return "the controller is not IDLE";
+    case ArmStatus::limit_required: return "the interlock is on but no limit artifact was given";
+    case ArmStatus::artifact_rejected: return "the limit artifact was rejected";
+  }
+  return "?";
+}
+
+template <int N, int R, typename Scalar, int HistoryCapacity = 256>
+class Controller {
+ public:
+  using Sub = GuiLambdaSubstructure<N, R, Scalar>;
+  using VecR = Eigen::Matrix<double, R, 1>;
+
+  // Preconditions: stories[0..count) is the whole frame; dt_s is the controller's tick.
+  ConfigureStatus configure(const model::Story* stories, std::size_t count, double dt_s, double lambda,
+                            const ControllerConfig& cfg) {
+    if (state_ == State::running) return ConfigureStatus::running;
+    if (cfg.polynomial_order < 0 || cfg.polynomial_order > kMaxExtrapolationOrder || !(cfg.ramp_time_s >= 0.0) ||
+        !(cfg.stroke_limit_m > 0.0) || !(cfg.force_limit_N > 0.0) || cfg.stale_feedback_ticks < 1)
+      return ConfigureStatus::bad_config;
+    SubstructureParams<N, R> p;
+    build_result_ = build_substructure<N, R>(stories, count, dt_s, lambda, p);
+    if (build_result_ != BuildResult::ok) return ConfigureStatus::bad_model;
+    configure_result_ = sub_.configure(p);
+    if (configure_result_ != ConfigureResult::ok) return ConfigureStatus::bad_substructure;
+    cfg_ = cfg;
+    dt_ = dt_s;
+    lambda_ = lambda;
+    model_hash_ = model::model_hash(stories, count);
+    mass_ = p.mass;
+    stiffness_ = p.stiffness;
+    damping_ = p.damping;
+    command_rows_ = p.command_rows;
+    for (int i = 0; i < R; ++i) {
+      DelayEstimatorConfig a = cfg.actuator_estimator, r = cfg.residual_estimator;
+      a.dt_s = r.dt_s = dt_s;
+      actuator_est_[static_cast<std::size_t>(i)].configure(a);
+      residual_est_[static_cast<std::size_t>(i)].configure(r);
+    }
+    compensator_.configure(cfg.compensation, cfg.polynomial_order, dt_s, cfg.compensated_delay_s);
+    has_limit_ = false;
+    enter(State::idle);
+    return ConfigureStatus::ok;
+  }
+
+  // IDLE -> ARMED. When refused, the state stays IDLE and the result says why; for a rejected
+  // artifact, last_arm_check() gives check_for_arming's reason.
+  ArmStatus arm(const limit::LimitArtifact* artifact) {
+    if (state_ != State::idle) return ArmStatus::not_idle;
+    if (artifact == nullptr) {
+      if (cfg_.interlock) return ArmStatus::limit_required;
+      has_limit_ = false;
+    } else {
+      last_arm_check_ = limit::check_for_arming(*artifact, model_hash_, dt_, lambda_);
+      if (last_arm_check_ != limit::ArmCheck::ok) return ArmStatus::artifact_rejected;
+      limit_ = *artifact;
+      has_limit_ = true;
+    }
+    enter(State::armed);
+    return ArmStatus::ok;
+  }
+  limit::ArmCheck last_arm_check() const { return last_arm_check_; }
+
+  bool start() {
+    if (state_ != State::armed) return false;
+    sub_.reset();
+    sub_.predict();  // from rest: the first targets are zero
+    last_target_ = current_targets();
+    last_command_ = command_from(last_target_);
+    for (int i = 0; i < R; ++i) {
+      actuator_est_[static_cast<std::size_t>(i)].reset();
+      residual_est_[static_cast<std::size_t>(i)].reset();
+    }
+    stale_ = 0;
+    delay_ticks_ = 0;
+    energy_injected_J_ = energy_dissipated_J_ = 0.0;
+    window_start_net_J_ = 0.0;
+    window_max_mech_J_ = 0.0;
+    window_ticks_ = 0;
+    bad_windows_ = 0;
+    prev_measured_.setZero();
+    prev_target_ = last_target_;
+    ticks_ = 0;
+    enter(State::running);
+    return true;
+  }
+
+  // RUNNING -> COMPLETED (the record has ended).
+  bool finish() {
+    if (state_ != State::running) return false;
+    begin_ramp();
+    enter(State::completed);
+    return true;
+  }
+
+  // RUNNING -> TRIPPED(operator_stop).
+  bool stop() {
+    if (state_ != State::running) return false;
+    trip(TripReason::operator_stop);
+    return true;
+  }
+
+  // COMPLETED / TRIPPED -> IDLE once the actuators are back at the safe position.
+  bool reset() {
+    if ((state_ != State::completed && state_ != State::tripped) || !ramp_done()) return false;
+    trip_reason_ = TripReason::none;
+    enter(State::idle);
+    return true;
+  }
+
+  TickOutput<R> tick(const TickInput<R>& in) {
+    TickOutput<R> out;
+    if (state_ == State::running) run_tick(in);
+    if (state_ == State::completed || state_ == State::tripped) {
+      ramp_elapsed_s_ += dt_;
+      for (int i = 0; i < R; ++i)
+        last_command_(i) = ramp_value(ramp_from_(i), cfg_.safe_position_m, ramp_elapsed_s_, cfg_.ramp_time_s);
+    } else if (state_ != State::running) {
+      last_command_.setConstant(cfg_.safe_position_m);
+    }
+    out.command_m = last_command_;
+    out.state = state_;
+    out.trip_reason = trip_reason_;
+    return out;
+  }
+
+  State state() const { return state_; }
+  TripReason trip_reason() const { return trip_reason_; }
+  double trip_time_s() const { return trip_time_s_; }
+  double time_s() const { return static_cast<double>(ticks_) * dt_; }
+  bool ramp_done() const { return ramp_elapsed_s_ >= cfg_.ramp_time_s; }
+  // Largest residual (target -> measured) delay estimate over the actuators.
+  double residual_delay_s() const {
+    double m = -1e9;
+    for (const auto& e : residual_est_) m = std::max(m, e.estimate_s());
+    return m;
+  }
+  double actuator_delay_s(int i) const { return actuator_est_[static_cast<std::size_t>(i)].estimate_s(); }
+  double compensated_delay_s() const { return compensator_.compensated_delay_s(); }
+  double injected_energy_J() const { return energy_injected_J_; }
+  double trip_threshold_s() const { return has_limit_ ? limit_.trip_threshold_s() : 0.0; }
+  const Sub& substructure() const { return sub_; }
+  VecR last_target() const { return last_target_; }
+  BuildResult build_result() const { return build_result_; }
+  ConfigureResult configure_result() const { return configure_result_; }
+  const crypto::Sha256Digest& model_hash() const { return model_hash_; }
+  // Number of state transitions so far (tests use it to prove no hidden transition happens).
+  std::uint32_t transitions() const { return transitions_; }
+
+ private:
+  using VecRS = Eigen::Matrix<Scalar, R, 1>;
+
+  static VecRS to_scalar(const VecR& v) {
+    VecRS out;
+    for (int i = 0; i < R; ++i) out(i) = Scalar(v(i));
+    return out;
+  }
+  VecR current_targets() const {
+    const VecRS t = sub_.interface_targets();
+    VecR out;
+    for (int i = 0; i < R; ++i) out(i) = as_double(t(i));
+    return out;
+  }
+  VecR command_from(const VecR& target) {
+    const VecRS c = compensator_.command(to_scalar(target));
+    VecR out;
+    for (int i = 0; i < R; ++i) out(i) = as_double(c(i));
+    return out;
+  }
+
+  void enter(State s) {
+    if (s != state_) ++transitions_;
+    state_ = s;
+  }
+  void begin_ramp() {
+    ramp_from_ = last_command_;
+    ramp_elapsed_s_ = 0.0;
+  }
+  void trip(TripReason r) {
+    trip_reason_ = r;
+    trip_time_s_ = time_s();
+    begin_ramp();
+    enter(State::tripped);
+  }
+
+  void run_tick(const TickInput<R>& in) {
+    ++ticks_;
+    if (cfg_.deadline_s > 0.0 && in.last_tick_duration_s > cfg_.deadline_s) return trip(TripReason::deadline_overrun);
+    if (in.feedback_fresh) {
+      stale_ = 0;
+      feedback_ = in;
+    } else if (++stale_ >= cfg_.stale_feedback_ticks) {
+      return trip(TripReason::stale_feedback);
+    }
+    const VecR& x = feedback_.measured_displacement_m;
+    const VecR& f = feedback_.measured_force_N;
+    if (!x.allFinite() || !f.allFinite() || !std::isfinite(in.ground_accel_mps2)) return trip(TripReason::not_finite);
+    if ((x.array().abs() > cfg_.stroke_limit_m).any()) return trip(TripReason::stroke_limit);
+    if ((f.array().abs() > cfg_.force_limit_N).any()) return trip(TripReason::force_limit);
+
+    // Delay estimates: the command sent last tick and the target were both meant for now.
+    for (int i = 0; i < R; ++i) {
+      actuator_est_[static_cast<std::size_t>(i)].update(last_command_(i), x(i));
+      residual_est_[static_cast<std::size_t>(i)].update(last_target_(i), x(i));
+    }
+    if (cfg_.compensation == CompensationMode::adaptive) {
+      double tau = 0.0;
+      for (const auto& e : actuator_est_) tau = std::max(tau, e.estimate_s());
+      compensator_.track_delay(tau);
+    }
+
+    // Energy the interface injects: sum f (dx_measured - dx_target) (docs/safety.md).
+    energy_injected_J_ += f.dot((x - prev_measured_) - (last_target_ - prev_target_));
+    prev_measured_ = x;
+    prev_target_ = last_target_;
+
+    // Integrate: finish the step with the measured forces, start the next one.
+    sub_.correct(Scalar(in.ground_accel_mps2), to_scalar(f));
+    if (!all_healthy(sub_.acceleration())) return trip(TripReason::not_finite);
+    energy_dissipated_J_ += dt_ * velocity_dot(damping_);
+    sub_.predict();
+    if (!all_healthy(sub_.displacement()) || !all_healthy(sub_.velocity())) return trip(TripReason::not_finite);
+    last_target_ = current_targets();
+    last_command_ = command_from(last_target_);
+    if (!last_command_.allFinite()) return trip(TripReason::not_finite);
+    if ((last_command_.array().abs() > cfg_.stroke_limit_m).any()) return trip(TripReason::stroke_limit);
+
+    if (cfg_.interlock) monitor_interlock();
+  }
+
+  double velocity_dot(const Eigen::Matrix<double, N, N>& m) const {
+    Eigen::Matrix<double, N, 1> v;
+    for (int i = 0; i < N; ++i) v(i) = as_double(sub_.velocity()(i));
+    return v.dot(m * v);
+  }
+
+  void monitor_interlock() {
+    // tau_cr interlock: the residual loop delay at or above the threshold for the confirmation time.
+    if (has_limit_ && residual_delay_s() >= limit_.trip_threshold_s()) {
+      if (static_cast<double>(++delay_ticks_) * dt_ >= cfg_.delay_confirm_s) return trip(TripReason::delay_limit);
+    } else {
+      delay_ticks_ = 0;
+    }
+    // Energy indicator: net energy the interface injected over a window, against the
+    // substructure's mechanical energy; persistent excess over consecutive windows trips.
+    Eigen::Matrix<double, N, 1> d, v;
+    for (int i = 0; i < N; ++i) d(i) = as_double(sub_.displacement()(i)), v(i) = as_double(sub_.velocity()(i));
+    const double mech = 0.5 * v.dot(mass_ * v) + 0.5 * d.dot(stiffness_ * d);
+    window_max_mech_J_ = std::max(window_max_mech_J_, mech);
+    const int window_ticks = std::max(1, static_cast<int>(std::lround(cfg_.energy_window_s / dt_)));
+    if (++window_ticks_ >= window_ticks) {
+      const double net = energy_injected_J_ - energy_dissipated_J_;
+      const double gained = net - window_start_net_J_;
+      const bool bad = window_max_mech_J_ > cfg_.energy_floor_J && gained > cfg_.energy_ratio_limit * window_max_mech_J_;
+      bad_windows_ = bad ? bad_windows_ + 1 : 0;
+      window_start_net_J_ = net;
+      window_max_mech_J_ = 0.0;
+      window_ticks_ = 0;
+      if (bad_windows_ >= cfg_.energy_confirm_windows) return trip(TripReason::energy_injection);
+    }
+  }
+
+  ControllerConfig cfg_{};
+  double dt_ = 1.0, lambda_ = 4.0;
+  Sub sub_;
+  DelayCompensator<R, Scalar> compensator_;
+  DelayEstimator<HistoryCapacity> actuator_est_[R];
+  DelayEstimator<HistoryCapacity> residual_est_[R];
+  crypto::Sha256Digest model_hash_{};
+  limit::LimitArtifact limit_{};
+  bool has_limit_ = false;
+  Eigen::Matrix<double, N, N> mass_, stiffness_, damping_;
+  Eigen::Matrix<double, R, N> command_rows_;
+  limit::ArmCheck last_arm_check_ = limit::ArmCheck::ok;
+  BuildResult build_result_ = BuildResult::ok;
+  ConfigureResult configure_result_ = ConfigureResult::ok;
+
+  State state_ = State::idle;
+  TripReason trip_reason_ = TripReason::none;
+  std::uint32_t transitions_ = 0;
+  double trip_time_s_ = 0.0;
+  long ticks_ = 0;
+  TickInput<R> feedback_{};
+  int stale_ = 0;
+  VecR last_target_ = VecR::Zero(), last_command_ = VecR::Zero(), ramp_from_ = VecR::Zero();
+  VecR prev_measured_ = VecR::Zero(), prev_target_ = VecR::Zero();
+  double ramp_elapsed_s_ = 1e9;
+  long delay_ticks_ = 0;
+  double energy_injected_J_ = 0.0, energy_dissipated_J_ = 0.0, window_start_net_J_ = 0.0, window_max_mech_J_ = 0.0;
+  int window_ticks_ = 0, bad_windows_ = 0;
+};
+
+}  // namespace rths::control

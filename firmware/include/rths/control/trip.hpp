@@ -1,0 +1,58 @@
+#pragma once
+// Why a test stopped, and the smooth ramp that takes the actuators to the safe position.
+
+#include <cmath>
+#include <cstdint>
+
+namespace rths::control {
+
+enum class State : std::uint8_t { idle, armed, running, completed, tripped };
+
+enum class TripReason : std::uint8_t {
+  none = 0,
+  delay_limit,      // the residual loop delay stayed at or above tau_cr - margin
+  energy_injection, // the interface kept injecting energy
+  stroke_limit,     // a commanded or measured displacement beyond the stroke limit
+  force_limit,      // a measured force beyond the force limit
+  not_finite,       // NaN / infinity / saturated arithmetic in the loop
+  stale_feedback,   // no fresh feedback frame for too many ticks
+  deadline_overrun, // a tick took longer than its budget
+  operator_stop,    // stop() while running
+};
+
+inline const char* to_string(State s) {
+  switch (s) {
+    case State::idle: return "IDLE";
+    case State::armed: return "ARMED";
+    case State::running: return "RUNNING";
+    case State::completed: return "COMPLETED";
+    case State::tripped: return "TRIPPED";
+  }
+  return "?";
+}
+
+inline const char* to_string(TripReason r) {
+  switch (r) {
+    case TripReason::none: return "none";
+    case TripReason::delay_limit: return "delay_limit";
+    case TripReason::energy_injection: return "energy_injection";
+    case TripReason::stroke_limit: return "stroke_limit";
+    case TripReason::force_limit: return "force_limit";
+    case TripReason::not_finite: return "not_finite";
+    case TripReason::stale_feedback: return "stale_feedback";
+    case TripReason::deadline_overrun: return "deadline_overrun";
+    case TripReason::operator_stop: return "operator_stop";
+  }
+  return "?";
+}
+
+// Half-cosine ramp from `from` to `to` over `duration` seconds: no step in position, zero
+// velocity at both ends, peak velocity pi/2 |to - from| / duration.
+inline double ramp_value(double from, double to, double elapsed, double duration) {
+  if (!(duration > 0.0) || elapsed >= duration) return to;
+  if (elapsed <= 0.0) return from;
+  const double w = 0.5 * (1.0 - std::cos(3.14159265358979323846 * elapsed / duration));
+  return from + (to - from) * w;
+}
+
+}  // namespace rths::control
