@@ -24,6 +24,7 @@ include(cmake/Dependencies.cmake)
 
 add_subdirectory(firmware)
 add_subdirectory(analysis_tool)
+add_subdirectory(host_sim)
 
 if(RTHS_BUILD_TESTS)
   enable_testing()

@@ -3,6 +3,12 @@ set(RTHS_FIRMWARE_SOURCES
   src/sha256.cpp
   src/model_hash.cpp
   src/limit_artifact.cpp
+  src/protocol/crc.cpp
+  src/protocol/scaling.cpp
+  src/protocol/layout.cpp
+  src/protocol/messages.cpp
+  src/protocol/sequence_tracker.cpp
+  src/q_format_check.cpp
 )
 add_library(rths_firmware STATIC ${RTHS_FIRMWARE_SOURCES})
 configure_file(include/rths/version.hpp.in ${CMAKE_BINARY_DIR}/generated/rths/version.hpp @ONLY)

@@ -2,8 +2,11 @@
 # counts show per group. New test files: tests/unit/test_*.cpp (picked up automatically).
 file(GLOB RTHS_UNIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 
-add_executable(rths_unit_tests unit/main.cpp ${RTHS_UNIT_TEST_SOURCES})
-target_link_libraries(rths_unit_tests PRIVATE rths_analysis rths_firmware PkgConfig::CPPUTEST rths_warnings)
+add_executable(rths_unit_tests unit/main.cpp unit/allocation_counter.cpp ${RTHS_UNIT_TEST_SOURCES})
+# Every heap allocation of statically linked code goes through the counter (test_allocation_free.cpp).
+target_link_options(rths_unit_tests PRIVATE
+  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign)
+target_link_libraries(rths_unit_tests PRIVATE rths_sim rths_analysis rths_firmware PkgConfig::CPPUTEST rths_warnings)
 target_compile_definitions(rths_unit_tests PRIVATE
   RTHS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RTHS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

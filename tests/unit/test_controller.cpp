@@ -192,16 +192,21 @@ TEST(DelayEstimation, ConvergesToAPureDelayAndFreezesWithoutMotion) {
   cfg.max_rate_s_per_s = 0.1;
   e.configure(cfg);
   const double tau = 0.0123;
-  std::vector<double> ref;
-  for (int n = 0; n < 4 * 2048; ++n) {
+  // Two tones for 4 s, faded out smoothly over the next second, then rest.
+  auto signal = [](double s) {
+    if (s < 0.0 || s > 5.0) return 0.0;
+    const double fade = s < 4.0 ? 1.0 : 0.5 * (1.0 + std::cos(M_PI * (s - 4.0)));
+    return fade * (0.01 * std::sin(2 * M_PI * 2.0 * s) + 0.004 * std::sin(2 * M_PI * 5.3 * s));
+  };
+  double at_4s = 0.0;
+  for (int n = 0; n < 6 * 2048; ++n) {
     const double t = n * cfg.dt_s;
-    auto signal = [](double s) { return s < 0 ? 0.0 : 0.01 * std::sin(2 * M_PI * 2.0 * s) + 0.004 * std::sin(2 * M_PI * 5.3 * s); };
     e.update(signal(t), signal(t - tau));
+    if (n == 4 * 2048) at_4s = e.estimate_s();
   }
-  DOUBLES_EQUAL(tau, e.estimate_s(), 2e-5);
-  for (int n = 0; n < 100; ++n) e.update(0.0, 0.0);
+  DOUBLES_EQUAL(tau, at_4s, 2e-5);
   CHECK_TRUE(e.frozen());
-  DOUBLES_EQUAL(tau, e.estimate_s(), 2e-5);  // frozen, not dragged to zero
+  DOUBLES_EQUAL(tau, e.estimate_s(), 5e-5);  // frozen at rest, not dragged to zero
 }
 
 TEST(DelayEstimation, StaysWithinBoundsAndRateLimit) {

@@ -42,8 +42,9 @@ struct ControllerConfig {
   bool interlock = true;               // tau_cr interlock and energy indicator (limits always apply)
   double delay_confirm_s = 0.10;       // residual delay >= threshold this long -> trip
   double energy_window_s = 0.25;       // energy indicator window
-  double energy_ratio_limit = 1.0;     // net injected energy per window / mechanical energy
-  int energy_confirm_windows = 2;      // consecutive windows over the limit -> trip
+  double energy_ratio_limit = 3.0;     // injected / numerically dissipated energy per window
+  int energy_confirm_windows = 12;     // consecutive windows over the limit (and growing) -> trip
+  double energy_growth_limit = 4.0;    // ... while the mechanical energy grew by this factor over them
   double energy_floor_J = 1e-9;        // below this mechanical energy the indicator rests
   double stroke_limit_m = 0.1;         // |command| and |measured displacement|
   double force_limit_N = 1e4;          // |measured force|
@@ -101,7 +102,8 @@ class Controller {
                             const ControllerConfig& cfg) {
     if (state_ == State::running) return ConfigureStatus::running;
     if (cfg.polynomial_order < 0 || cfg.polynomial_order > kMaxExtrapolationOrder || !(cfg.ramp_time_s >= 0.0) ||
-        !(cfg.stroke_limit_m > 0.0) || !(cfg.force_limit_N > 0.0) || cfg.stale_feedback_ticks < 1)
+        !(cfg.stroke_limit_m > 0.0) || !(cfg.force_limit_N > 0.0) || cfg.stale_feedback_ticks < 1 ||
+        cfg.energy_confirm_windows < 1 || cfg.energy_confirm_windows >= kEnergyHistory)
       return ConfigureStatus::bad_config;
     SubstructureParams<N, R> p;
     build_result_ = build_substructure<N, R>(stories, count, dt_s, lambda, p);
@@ -116,6 +118,7 @@ class Controller {
     stiffness_ = p.stiffness;
     damping_ = p.damping;
     command_rows_ = p.command_rows;
+    for (int j = 0; j < R; ++j) interface_sign_(j) = p.command_rows.row(j).dot(p.force_input.col(j)) < 0.0 ? -1.0 : 1.0;
     for (int i = 0; i < R; ++i) {
       DelayEstimatorConfig a = cfg.actuator_estimator, r = cfg.residual_estimator;
       a.dt_s = r.dt_s = dt_s;
@@ -159,10 +162,12 @@ class Controller {
     stale_ = 0;
     delay_ticks_ = 0;
     energy_injected_J_ = energy_dissipated_J_ = 0.0;
-    window_start_net_J_ = 0.0;
+    window_start_injected_J_ = window_start_dissipated_J_ = 0.0;
     window_max_mech_J_ = 0.0;
     window_ticks_ = 0;
     bad_windows_ = 0;
+    window_count_ = 0;
+    for (double& e : window_mech_) e = 0.0;
     prev_measured_.setZero();
     prev_target_ = last_target_;
     ticks_ = 0;
@@ -294,8 +299,10 @@ class Controller {
       compensator_.track_delay(tau);
     }
 
-    // Energy the interface injects: sum f (dx_measured - dx_target) (docs/safety.md).
-    energy_injected_J_ += f.dot((x - prev_measured_) - (last_target_ - prev_target_));
+    // Spurious energy of the interface: the work its forces do on the numerical side plus the work
+    // the actuator does on the specimen, sum_j s_j f_j (dx_measured - dx_target), with s_j the
+    // sign of c_j . U_j (-1 for a specimen standing on a numerical floor: docs/safety.md).
+    energy_injected_J_ += (interface_sign_.array() * f.array() * ((x - prev_measured_) - (last_target_ - prev_target_)).array()).sum();
     prev_measured_ = x;
     prev_target_ = last_target_;
 
@@ -334,14 +341,25 @@ class Controller {
     window_max_mech_J_ = std::max(window_max_mech_J_, mech);
     const int window_ticks = std::max(1, static_cast<int>(std::lround(cfg_.energy_window_s / dt_)));
     if (++window_ticks_ >= window_ticks) {
-      const double net = energy_injected_J_ - energy_dissipated_J_;
-      const double gained = net - window_start_net_J_;
-      const bool bad = window_max_mech_J_ > cfg_.energy_floor_J && gained > cfg_.energy_ratio_limit * window_max_mech_J_;
+      // The interface's spurious energy over the window against what the numerical damping
+      // dissipated in it: an instability injects more than the loop's damping removes.
+      const double injected = energy_injected_J_ - window_start_injected_J_;
+      const double dissipated = energy_dissipated_J_ - window_start_dissipated_J_;
+      window_start_injected_J_ = energy_injected_J_;
+      window_start_dissipated_J_ = energy_dissipated_J_;
+      const bool bad = window_max_mech_J_ > cfg_.energy_floor_J && injected > cfg_.energy_ratio_limit * dissipated;
       bad_windows_ = bad ? bad_windows_ + 1 : 0;
-      window_start_net_J_ = net;
+      // Forced resonance also injects energy for a while (the specimen's own damping, which the
+      // controller cannot see, absorbs it); an instability keeps injecting while the response
+      // grows. Both must hold over the confirmation windows.
+      const int k = cfg_.energy_confirm_windows;
+      const double before = window_mech_[static_cast<std::size_t>((window_count_ + kEnergyHistory - k) % kEnergyHistory)];
+      window_mech_[static_cast<std::size_t>(window_count_ % kEnergyHistory)] = window_max_mech_J_;
+      ++window_count_;
+      const bool growing = window_count_ > k && window_max_mech_J_ >= cfg_.energy_growth_limit * before;
       window_max_mech_J_ = 0.0;
       window_ticks_ = 0;
-      if (bad_windows_ >= cfg_.energy_confirm_windows) return trip(TripReason::energy_injection);
+      if (bad_windows_ >= k && growing) return trip(TripReason::energy_injection);
     }
   }
 
@@ -356,6 +374,7 @@ class Controller {
   bool has_limit_ = false;
   Eigen::Matrix<double, N, N> mass_, stiffness_, damping_;
   Eigen::Matrix<double, R, N> command_rows_;
+  VecR interface_sign_ = VecR::Ones();
   limit::ArmCheck last_arm_check_ = limit::ArmCheck::ok;
   BuildResult build_result_ = BuildResult::ok;
   ConfigureResult configure_result_ = ConfigureResult::ok;
@@ -371,8 +390,12 @@ class Controller {
   VecR prev_measured_ = VecR::Zero(), prev_target_ = VecR::Zero();
   double ramp_elapsed_s_ = 1e9;
   long delay_ticks_ = 0;
-  double energy_injected_J_ = 0.0, energy_dissipated_J_ = 0.0, window_start_net_J_ = 0.0, window_max_mech_J_ = 0.0;
+  double energy_injected_J_ = 0.0, energy_dissipated_J_ = 0.0, window_max_mech_J_ = 0.0;
+  double window_start_injected_J_ = 0.0, window_start_dissipated_J_ = 0.0;
   int window_ticks_ = 0, bad_windows_ = 0;
+  static constexpr int kEnergyHistory = 16;  // windows of mechanical energy kept (confirm <= 15)
+  double window_mech_[kEnergyHistory] = {};
+  long window_count_ = 0;
 };
 
 }  // namespace rths::control

@@ -38,11 +38,12 @@
 //     const Q31_32 u = st.take(Q31_32::checked_add(f, d));
 //     if (!st.ok()) { ...trip... }
 //
-// Cost notes for the 32-bit target (no FPU): Q15_16 uses one 32x32->64 multiply per *, a 64/32
-// division per /. Q31_32 * is four 32x32->64 partial products plus 128-bit add/shift; Q31_32 /
-// is a bit-serial 128/64 division (64 shift-subtract steps); sqrt is a digit-by-digit integer
-// square root (no division). double/float conversions go through the soft-float library and are
-// meant for configuration and logging, not for the control loop.
+// Cost notes for the 32-bit target (no FPU, no __int128): Q15_16 * is one 32x32->64 multiply;
+// Q15_16 / is one 64-bit division (__aeabi_uldivmod on ARM). Q31_32 * is four 32x32->64 partial
+// products plus 128-bit add and shift in uint64 pairs; Q31_32 / is a bit-serial 128/64 division
+// (64 shift-and-subtract steps, no library call); sqrt is a digit-by-digit integer square root
+// (no division). + - and comparisons are a few instructions. double/float conversions go through
+// the soft-float library and are meant for configuration and logging, not for the control loop.
 
 #include <compare>
 #include <cstdint>
@@ -93,9 +94,9 @@ struct U128 {
   friend constexpr auto operator<=>(const U128&, const U128&) = default;
 
   friend constexpr U128 operator+(U128 a, U128 b) noexcept {
-    const std::uint64_t lo = a.lo + b.lo;
-    const std::uint64_t carry = lo < a.lo ? 1u : 0u;
-    return {a.hi + b.hi + carry, lo};
+    const std::uint64_t sum_lo = a.lo + b.lo;
+    const std::uint64_t carry = sum_lo < a.lo ? 1u : 0u;
+    return {a.hi + b.hi + carry, sum_lo};
   }
   friend constexpr U128 operator-(U128 a, U128 b) noexcept {
     const std::uint64_t borrow = a.lo < b.lo ? 1u : 0u;

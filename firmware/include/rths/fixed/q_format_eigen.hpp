@@ -12,6 +12,14 @@
 // - Fixed-size matrices never allocate: the storage is inline and Eigen's products of fixed-size
 //   operands use fixed-size temporaries. Use only fixed-size types in the firmware (it builds with
 //   EIGEN_NO_MALLOC). Dynamic-size matrices of Q work on the host but allocate like any other.
+//   One caveat: a matrix-matrix product with rows + cols + depth >= 20 (Eigen's
+//   EIGEN_GEMM_TO_COEFFBASED_THRESHOLD, e.g. 8x8 * 8x8) goes through Eigen's blocked GEMM. For
+//   fixed sizes that uses static blocks and does not allocate at run time, but its code keeps a
+//   heap fallback, so the object file references malloc/free. Firmware code writes such products
+//   as A.lazyProduct(B) (same result, see below; no heap code at all). Matrix-vector products of
+//   any fixed size (GEMV) and all smaller products have no heap code.
+// - Results do not depend on the product path: each scalar product is rounded once and the sums
+//   are exact, so A * B == A.lazyProduct(B) bit for bit unless a partial sum saturates.
 // - Q has no infinity and no NaN: NumTraits provides neither infinity() nor quiet_NaN(), and
 //   isfinite() is always true, isnan()/isinf() always false.
 // - No vectorisation: Eigen treats Q as a scalar without SIMD packets.

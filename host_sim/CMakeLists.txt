@@ -1,0 +1,16 @@
+# rths_sim: host-side simulation library (ground excitation, offline emulation). Every
+# src/*.cpp except the future rths-sim entry point src/main.cpp goes into the library.
+file(GLOB RTHS_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+  list(REMOVE_ITEM RTHS_SIM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+endif()
+
+add_library(rths_sim STATIC ${RTHS_SIM_SOURCES})
+target_include_directories(rths_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rths_sim PUBLIC rths_analysis rths_firmware PRIVATE rths_warnings)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+  add_executable(rths-sim src/main.cpp)
+  target_link_libraries(rths-sim PRIVATE rths_sim CLI11::CLI11 rths_warnings)
+  install(TARGETS rths-sim RUNTIME DESTINATION bin)
+endif()

@@ -1,0 +1,130 @@
+#include "emulation.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "frame_matrices.hpp"
+
+namespace rths::sim {
+namespace {
+
+// Floor displacements (all floors, ground up) per sample, whatever the mode.
+struct Histories {
+  std::vector<double> t, ag;
+  std::vector<Eigen::VectorXd> floors;
+  bool diverged = false;
+  RigRun rig;  // rig mode only
+};
+
+Histories run_once(const EmulationRequest& req, double delay_s, double dt, double duration, double limit_m) {
+  Histories h;
+  auto ground = [&](double t) { return accel_at(req.ground, t); };
+  if (req.mode == EmulationMode::paper) {
+    const analysis::FrameMatrices f = analysis::assemble_frame(req.model.stories);
+    const PaperRun r = run_paper_mode(f, dt, req.model.integration.lambda, delay_s, ground, duration, limit_m);
+    h.t = r.time_s, h.ag = r.ground_accel_mps2, h.floors = r.displacement_m, h.diverged = r.diverged;
+    return h;
+  }
+  RigOptions o;
+  o.dt_s = dt;
+  o.lambda = req.model.integration.lambda;
+  o.actuator_delay_s = delay_s;
+  o.actuator_time_constant_s = req.actuator_time_constant_s;
+  o.duration_s = duration;
+  o.controller = req.controller;
+  o.limit = req.limit ? &*req.limit : nullptr;
+  o.scalar = req.scalar;
+  o.ground = ground;
+  h.rig = run_rig_mode(req.model.stories, o);
+  h.t = h.rig.time_s, h.ag = h.rig.ground_accel_mps2;
+  // Reassemble every floor: numerical floors from the controller, physical ones from the specimen.
+  const auto& st = req.model.stories;
+  for (std::size_t k = 0; k < h.t.size(); ++k) {
+    Eigen::VectorXd x(static_cast<Eigen::Index>(st.size()));
+    int in = 0, ip = 0;
+    for (std::size_t j = 0; j < st.size(); ++j)
+      x(static_cast<Eigen::Index>(j)) = st[j].floor == model::Substructure::numerical ? h.rig.numerical_m[k](in++)
+                                                                                        : h.rig.physical_m[k](ip++);
+    h.floors.push_back(x);
+    if (x.cwiseAbs().maxCoeff() > limit_m) h.diverged = true;
+  }
+  return h;
+}
+
+}  // namespace
+
+EmulationResult emulate(const EmulationRequest& req) {
+  EmulationResult res;
+  const double dt = req.dt_s > 0.0 ? req.dt_s : req.model.integration.dt_s;
+  const double duration = req.ground.duration_s();
+  const std::size_t floors = req.model.stories.size();
+
+  // The target: the same run without delay (paper mode; the rig's integrator is the same).
+  EmulationRequest ref = req;
+  ref.mode = EmulationMode::paper;
+  const Histories target = run_once(ref, 0.0, dt, duration, 1e9);
+  Eigen::VectorXd target_peak = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(floors));
+  for (const auto& x : target.floors) target_peak = target_peak.cwiseMax(x.cwiseAbs());
+  const double limit_m = req.divergence_factor * std::max(target_peak.maxCoeff(), 1e-12);
+
+  const Histories run = run_once(req, req.delay_s, dt, duration, limit_m);
+  if (req.mode == EmulationMode::rig && !run.rig.error.empty()) {
+    res.error = run.rig.error;
+    return res;
+  }
+
+  Eigen::VectorXd peak = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(floors));
+  double err2 = 0.0, ref2 = 0.0, divergence_time = -1.0;
+  for (std::size_t k = 0; k < run.floors.size(); ++k) {
+    peak = peak.cwiseMax(run.floors[k].cwiseAbs());
+    if (divergence_time < 0.0 && run.floors[k].cwiseAbs().maxCoeff() > limit_m) divergence_time = run.t[k];
+    if (k < target.floors.size() && run.t[k] <= duration + 1e-12) {
+      err2 += (run.floors[k] - target.floors[k]).squaredNorm();
+      ref2 += target.floors[k].squaredNorm();
+    }
+  }
+  nlohmann::json& s = res.summary;
+  s["mode"] = req.mode == EmulationMode::paper ? "paper" : "rig";
+  s["dt_s"] = dt;
+  s["delay_s"] = req.delay_s;
+  s["duration_s"] = duration;
+  s["excitation"] = req.ground.source;
+  s["stable"] = !run.diverged;
+  s["divergence_limit_m"] = limit_m;
+  s["divergence_time_s"] = divergence_time >= 0.0 ? nlohmann::json(divergence_time) : nlohmann::json(nullptr);
+  s["peak_abs_disp_m"] = std::vector<double>(peak.data(), peak.data() + peak.size());
+  s["no_delay_peak_abs_disp_m"] = std::vector<double>(target_peak.data(), target_peak.data() + target_peak.size());
+  s["rms_error_vs_target"] = ref2 > 0.0 ? std::sqrt(err2 / ref2) : 0.0;
+  const bool tripped = req.mode == EmulationMode::rig && run.rig.final_state == control::State::tripped;
+  s["tripped"] = tripped;
+  s["trip_reason"] = tripped ? nlohmann::json(control::to_string(run.rig.trip_reason)) : nlohmann::json(nullptr);
+  s["trip_time_s"] = tripped ? nlohmann::json(run.rig.trip_time_s) : nlohmann::json(nullptr);
+  if (req.mode == EmulationMode::rig) {
+    s["final_state"] = control::to_string(run.rig.final_state);
+    s["controller_scalar"] = req.scalar == ControllerScalar::float32 ? "float" : "double";
+    s["final_residual_delay_s"] = run.rig.residual_delay_s.empty() ? 0.0 : run.rig.residual_delay_s.back();
+  }
+
+  std::ostringstream csv;
+  csv.precision(9);
+  csv << "time_s,ground_accel_mps2";
+  for (std::size_t j = 1; j <= floors; ++j) csv << ",x" << j << "_m";
+  const bool rig = req.mode == EmulationMode::rig;
+  const int R = rig ? run.rig.actuators : 0;
+  for (int j = 1; j <= R; ++j) csv << ",target" << j << "_m,command" << j << "_m,measured" << j << "_m,force" << j << "_N";
+  if (rig) csv << ",residual_delay_s";
+  csv << "\n";
+  for (std::size_t k = 0; k < run.floors.size(); ++k) {
+    csv << run.t[k] << ',' << run.ag[k];
+    for (Eigen::Index j = 0; j < run.floors[k].size(); ++j) csv << ',' << run.floors[k](j);
+    for (int j = 0; j < R; ++j)
+      csv << ',' << run.rig.target_m[k](j) << ',' << run.rig.command_m[k](j) << ',' << run.rig.measured_m[k](j) << ','
+          << run.rig.force_N[k](j);
+    if (rig) csv << ',' << run.rig.residual_delay_s[k];
+    csv << "\n";
+  }
+  res.csv = csv.str();
+  return res;
+}
+
+}  // namespace rths::sim

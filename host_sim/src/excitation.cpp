@@ -1,0 +1,310 @@
+#include "excitation.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+namespace rths::sim {
+
+namespace {
+
+constexpr std::string_view kHeader = "time_s,accel_g";
+constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+constexpr double kFirstTimeTolerance_s = 1e-9;
+constexpr double kStepRelativeTolerance = 1e-6;
+constexpr double kEndSlack = 1e-9;               // in steps: a sample this close to the end counts
+constexpr std::size_t kMaxGeneratedSamples = std::size_t{1} << 28;  // 2 GiB of doubles
+
+std::string located_message(const std::string& source, std::uint32_t line, const std::string& message) {
+  // Appended piece by piece: GCC 12 reports a false -Wrestrict for "literal" + std::string&&.
+  std::string s = source.empty() ? std::string("<input>") : source;
+  if (line > 0) {
+    s.push_back(':');
+    s.append(std::to_string(line));
+  }
+  s.append(": ");
+  s.append(message);
+  return s;
+}
+
+std::string fmt(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.12g", x);
+  return buf;
+}
+
+// A line as it appears in a message: quoted, control and non-ASCII bytes escaped, long text cut.
+std::string shown(std::string_view text) {
+  constexpr std::size_t kMax = 60;
+  std::string s = "\"";
+  for (std::size_t i = 0; i < text.size() && i < kMax; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '"' || c == '\\') {
+      s += '\\';
+      s += static_cast<char>(c);
+    } else if (c < 0x20 || c >= 0x7F) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", static_cast<unsigned>(c));
+      s += buf;
+    } else {
+      s += static_cast<char>(c);
+    }
+  }
+  s += '"';
+  if (text.size() > kMax) s += "...";
+  return s;
+}
+
+bool is_blank(std::string_view s) {
+  return s.find_first_not_of(" \t") == std::string_view::npos;
+}
+
+std::string_view trimmed(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string_view::npos) return {};
+  const auto e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+// Parses one CSV field as a finite double (locale-independent); throws naming the column.
+double parse_value(std::string_view raw, const char* column, const std::string& path, std::uint32_t line) {
+  const std::string_view text = trimmed(raw);
+  if (text.empty()) throw ExcitationError(path, line, std::string(column) + " value is empty");
+  std::string_view digits = text;
+  if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-' && digits[1] != '+') digits.remove_prefix(1);
+  double value = 0.0;
+  const char* const first = digits.data();
+  const char* const last = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(first, last, value, std::chars_format::general);
+  if (ptr != last || ec == std::errc::invalid_argument)
+    throw ExcitationError(path, line, std::string(column) + " value " + shown(text) + " is not a number");
+  if (ec == std::errc::result_out_of_range) {
+    // from_chars reports both overflow and underflow; only overflow is an error (a value too
+    // small for a double is as good as 0 here).
+    const std::string copy(digits);
+    value = std::strtod(copy.c_str(), nullptr);
+  }
+  if (!std::isfinite(value))
+    throw ExcitationError(path, line, std::string(column) + " value " + shown(text) + " is not finite");
+  return value;
+}
+
+std::string read_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ExcitationError(path, 0, "cannot read: is a directory");
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int err = errno;
+    throw ExcitationError(path, 0, std::string("cannot open file: ") + (err != 0 ? std::strerror(err) : "unknown error"));
+  }
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw ExcitationError(path, 0, "read error");
+  return text;
+}
+
+std::uint32_t line_number(std::size_t index) {
+  return index >= std::numeric_limits<std::uint32_t>::max() ? std::numeric_limits<std::uint32_t>::max()
+                                                             : static_cast<std::uint32_t>(index + 1);
+}
+
+// Number of whole steps of dt in duration, counting a step that falls within kEndSlack of it.
+std::size_t whole_steps(double duration_s, double dt_s) {
+  const double x = std::floor(duration_s / dt_s + kEndSlack);
+  if (!(x >= 0.0)) return 0;
+  if (x >= static_cast<double>(kMaxGeneratedSamples)) return kMaxGeneratedSamples;
+  return static_cast<std::size_t>(x);
+}
+
+}  // namespace
+
+double GroundMotion::duration_s() const {
+  if (accel_mps2.size() < 2) return 0.0;
+  return static_cast<double>(accel_mps2.size() - 1) * dt_s;
+}
+
+double GroundMotion::pga_mps2() const {
+  double peak = 0.0;
+  for (const double a : accel_mps2) peak = std::max(peak, std::fabs(a));
+  return peak;
+}
+
+ExcitationError::ExcitationError(std::string source, std::uint32_t line, const std::string& message)
+    : std::runtime_error(located_message(source, line, message)),
+      source_(std::move(source)),
+      line_(line),
+      message_(message) {}
+
+GroundMotion read_ground_motion_csv(const std::string& path) {
+  const std::string file = read_file(path);
+  std::string_view text = file;
+  if (text.substr(0, kUtf8Bom.size()) == kUtf8Bom) text.remove_prefix(kUtf8Bom.size());
+  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos)
+    throw ExcitationError(path, 1, "file is empty; expected the header \"" + std::string(kHeader) + "\"");
+
+  GroundMotion m;
+  m.source = path;
+  std::vector<double>& accel = m.accel_mps2;
+
+  double t_first = 0.0;
+  double t_prev = 0.0;
+  double dt_first = 0.0;
+  std::uint32_t prev_line = 0;
+  std::uint32_t last_data_line = 0;
+  std::optional<std::uint32_t> blank_line;  // first blank line seen after the header, if any
+
+  std::size_t line_index = 0;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    const bool at_end = nl == std::string_view::npos;
+    std::string_view line = text.substr(pos, at_end ? std::string_view::npos : nl - pos);
+    pos = at_end ? text.size() + 1 : nl + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::uint32_t ln = line_number(line_index++);
+
+    if (ln == 1) {
+      if (line != kHeader)
+        throw ExcitationError(path, ln, "bad header " + shown(line) + "; expected exactly \"" + std::string(kHeader) + "\"");
+      continue;
+    }
+    if (is_blank(line)) {
+      if (!blank_line) blank_line = ln;
+      continue;
+    }
+    if (blank_line)
+      throw ExcitationError(path, *blank_line, "blank line inside the data (blank lines are allowed only at the end)");
+
+    const std::size_t commas = static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
+    if (commas != 1)
+      throw ExcitationError(path, ln, "expected 2 columns (time_s,accel_g), found " + std::to_string(commas + 1) +
+                                          ": " + shown(line));
+    const std::size_t comma = line.find(',');
+    const double t = parse_value(line.substr(0, comma), "time_s", path, ln);
+    const double a_g = parse_value(line.substr(comma + 1), "accel_g", path, ln);
+
+    const std::size_t k = accel.size();  // index of this sample
+    if (k == 0) {
+      if (std::fabs(t) > kFirstTimeTolerance_s)
+        throw ExcitationError(path, ln, "first time is " + fmt(t) + " s; a record must start at t = 0 (within 1e-9 s)");
+      t_first = t;
+    } else {
+      const double step = t - t_prev;
+      if (!(step > 0.0))
+        throw ExcitationError(path, ln, "time " + fmt(t) + " s is not after the previous time " + fmt(t_prev) +
+                                            " s (line " + std::to_string(prev_line) + "); times must increase strictly");
+      if (k == 1) {
+        dt_first = step;
+      } else if (std::fabs(step - dt_first) > kStepRelativeTolerance * dt_first) {
+        throw ExcitationError(path, ln, "non-uniform time step at sample " + std::to_string(k) + " (t = " + fmt(t) +
+                                            " s): step " + fmt(step) + " s differs from the first step " + fmt(dt_first) +
+                                            " s by more than 1e-6 of it");
+      }
+    }
+    accel.push_back(a_g * kStandardGravity);
+    t_prev = t;
+    prev_line = ln;
+    last_data_line = ln;
+  }
+
+  if (accel.empty()) throw ExcitationError(path, 1, "no samples after the header; a record needs at least 2");
+  if (accel.size() < 2) throw ExcitationError(path, last_data_line, "only 1 sample; a record needs at least 2");
+  m.dt_s = (t_prev - t_first) / static_cast<double>(accel.size() - 1);
+  return m;
+}
+
+GroundMotion scale_to_pga(GroundMotion m, double pga_g) {
+  if (!std::isfinite(pga_g) || !(pga_g > 0.0))
+    throw std::invalid_argument("scale_to_pga: the target PGA must be finite and > 0 g, got " + fmt(pga_g));
+  if (m.accel_mps2.empty()) throw ExcitationError(m.source, 0, "record has no samples; cannot scale it to a PGA");
+  for (std::size_t i = 0; i < m.accel_mps2.size(); ++i)
+    if (!std::isfinite(m.accel_mps2[i]))
+      throw ExcitationError(m.source, 0, "sample " + std::to_string(i) + " is not finite; cannot scale the record");
+  const double peak = m.pga_mps2();
+  if (!(peak > 0.0))
+    throw ExcitationError(m.source, 0, "record is all zeros; cannot scale it to a PGA of " + fmt(pga_g) + " g");
+  const double target = pga_g * kStandardGravity;
+  const double factor = target / peak;
+  for (double& a : m.accel_mps2) {
+    // The peak samples land exactly on the target; rounding never takes another one past it.
+    const double scaled = std::fabs(a) == peak ? std::copysign(target, a) : a * factor;
+    a = std::fabs(scaled) > target ? std::copysign(target, scaled) : scaled;
+  }
+  return m;
+}
+
+GroundMotion sine_sweep(double amplitude_g, double f0_hz, double f1_hz, double rate_hz_per_s, double dt_s) {
+  const auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
+  if (!positive(amplitude_g) || !positive(f0_hz) || !positive(f1_hz) || !positive(rate_hz_per_s) || !positive(dt_s))
+    throw std::invalid_argument("sine_sweep: amplitude, frequencies, rate and dt must be finite and > 0");
+  if (!(f1_hz > f0_hz)) throw std::invalid_argument("sine_sweep: f1 must be greater than f0 (an up-sweep)");
+  const double duration = (f1_hz - f0_hz) / rate_hz_per_s;
+  const std::size_t steps = whole_steps(duration, dt_s);
+  if (steps < 1) throw std::invalid_argument("sine_sweep: the sweep is shorter than one time step");
+  if (steps >= kMaxGeneratedSamples) throw std::invalid_argument("sine_sweep: too many samples (more than 2^28)");
+
+  GroundMotion m;
+  m.source = "sine-sweep(" + fmt(amplitude_g) + " g, " + fmt(f0_hz) + " -> " + fmt(f1_hz) + " Hz, " +
+             fmt(rate_hz_per_s) + " Hz/s, dt " + fmt(dt_s) + " s)";
+  m.dt_s = dt_s;
+  m.accel_mps2.resize(steps + 1);
+  const double amplitude = amplitude_g * kStandardGravity;
+  for (std::size_t i = 0; i <= steps; ++i) {
+    const double t = static_cast<double>(i) * dt_s;
+    const double cycles = f0_hz * t + 0.5 * rate_hz_per_s * t * t;
+    // Reduce to [0, 1) cycle first: sin() of a large argument loses the fraction that matters.
+    const double frac = cycles - std::floor(cycles);
+    m.accel_mps2[i] = amplitude * std::sin(2.0 * std::numbers::pi * frac);
+  }
+  return m;
+}
+
+double accel_at(const GroundMotion& m, double t_s) {
+  const std::size_t n = m.accel_mps2.size();
+  if (n == 0 || !std::isfinite(m.dt_s) || !(m.dt_s > 0.0)) return 0.0;
+  if (!(t_s >= 0.0)) return 0.0;  // before the record, or NaN
+  if (n == 1) return t_s == 0.0 ? m.accel_mps2[0] : 0.0;
+  if (t_s > m.duration_s()) return 0.0;
+  const double x = t_s / m.dt_s;
+  const auto k = static_cast<std::size_t>(x);
+  if (k >= n - 1) return m.accel_mps2[n - 1];
+  const double f = x - static_cast<double>(k);
+  return m.accel_mps2[k] + (m.accel_mps2[k + 1] - m.accel_mps2[k]) * f;
+}
+
+GroundMotion resample(const GroundMotion& m, double dt_s) {
+  if (!std::isfinite(dt_s) || !(dt_s > 0.0))
+    throw std::invalid_argument("resample: dt must be finite and > 0, got " + fmt(dt_s));
+  if (m.accel_mps2.size() < 2 || !std::isfinite(m.dt_s) || !(m.dt_s > 0.0))
+    throw std::invalid_argument("resample: the record needs at least 2 samples and a finite dt > 0");
+  const double duration = m.duration_s();
+  const std::size_t steps = whole_steps(duration, dt_s);
+  if (steps < 1) throw std::invalid_argument("resample: dt " + fmt(dt_s) + " s is longer than the record");
+  if (steps >= kMaxGeneratedSamples) throw std::invalid_argument("resample: too many samples (more than 2^28)");
+
+  GroundMotion out;
+  out.source = m.source;
+  out.dt_s = dt_s;
+  out.accel_mps2.resize(steps + 1);
+  for (std::size_t i = 0; i <= steps; ++i) {
+    const double t = std::min(static_cast<double>(i) * dt_s, duration);  // the last may overshoot by slack
+    out.accel_mps2[i] = accel_at(m, t);
+  }
+  return out;
+}
+
+}  // namespace rths::sim

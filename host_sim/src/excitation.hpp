@@ -1,0 +1,82 @@
+#pragma once
+// Ground-excitation inputs for the offline emulation and the controller (host side).
+//
+// A ground motion is a uniformly sampled acceleration record in SI units (m/s^2), read from the
+// project's normalised CSV form (shared/data/ground_motions/README.md) or generated (sine sweep).
+// Records on disk are in g; they are converted with standard gravity g = 9.80665 m/s^2 on read.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace rths::sim {
+
+inline constexpr double kStandardGravity = 9.80665;  // m/s^2 per g (CGPM 1901)
+
+struct GroundMotion {
+  std::string source;              // file path or "sine-sweep(...)"
+  double dt_s = 0.0;               // uniform sample interval
+  std::vector<double> accel_mps2;  // samples at t = i * dt_s, SI (m/s^2; g = 9.80665)
+
+  double duration_s() const;  // time of the last sample, (size-1)*dt; 0 with fewer than 2 samples
+  double pga_mps2() const;    // max |a| over the samples; 0 when empty
+};
+
+// what() is "FILE:LINE: message" ("FILE: message" when no line applies, e.g. the file cannot be
+// opened), the form compilers and editors use, so the location is clickable in a terminal.
+class ExcitationError : public std::runtime_error {
+ public:
+  // line is 1-based (line 1 is the header); 0 means no particular line.
+  ExcitationError(std::string source, std::uint32_t line, const std::string& message);
+
+  const std::string& source() const noexcept { return source_; }
+  std::uint32_t line() const noexcept { return line_; }
+  const std::string& message() const noexcept { return message_; }  // without the location
+
+ private:
+  std::string source_;
+  std::uint32_t line_;
+  std::string message_;
+};
+
+// Reads a record in the normalised CSV form: the header exactly "time_s,accel_g", then one row
+// "t,a" per sample, t in s and a in g. A UTF-8 byte-order mark before the header and CRLF line
+// endings are accepted; blank lines are accepted only at the end of the file; spaces or tabs
+// around a value are ignored. The time column must start at 0 (within 1e-9 s), increase strictly,
+// and step uniformly: every step must be within 1e-6 * dt of dt, where dt is the first step.
+// The result's dt_s is the mean step (t_last - t_first) / (N - 1); samples are taken to be at
+// i * dt_s. Needs at least 2 samples. Throws ExcitationError for every violation, naming the
+// file and the offending line; source is the path as given.
+GroundMotion read_ground_motion_csv(const std::string& path);
+
+// Multiplies the record so that max |a| = pga_g * g exactly (the peak samples are set to
+// +/- pga_g * g, the others scaled by the same factor). Throws std::invalid_argument unless
+// pga_g is finite and > 0, and ExcitationError (naming the source) when the record is all zeros
+// or holds a non-finite sample.
+GroundMotion scale_to_pga(GroundMotion m, double pga_g);
+
+// Linear chirp a(t) = amplitude_g * g * sin(2 pi (f0 t + rate t^2 / 2)): instantaneous frequency
+// f(t) = f0 + rate t, from f0 at t = 0 to f1 at the end, duration (f1 - f0) / rate, sampled at
+// t = i * dt_s for i = 0 .. floor(duration / dt_s) (a sample within 1e-9 dt of the end counts).
+// It starts at 0. The paper's test: sine_sweep(0.15, 1.0, 10.0, 0.45, dt) (20 s).
+// Throws std::invalid_argument unless every argument is finite and > 0 and f1_hz > f0_hz, or
+// when the record would hold fewer than 2 or more than 2^28 samples.
+GroundMotion sine_sweep(double amplitude_g, double f0_hz, double f1_hz, double rate_hz_per_s, double dt_s);
+
+// The record at time t_s, linearly interpolated between samples; 0 before t = 0, after the last
+// sample and for a NaN time (the ground is at rest outside the record). At t = 0 and at the last
+// sample the sample value is returned. Returns 0 for a record with dt_s <= 0 or no samples.
+// O(1).
+double accel_at(const GroundMotion& m, double t_s);
+
+// The record resampled at t = i * dt_s, i = 0 .. floor(duration / dt_s) (a sample within 1e-9 dt
+// of the end counts and takes the last value), by linear interpolation (accel_at), for a
+// controller tick different from the record's step. There is no anti-alias filter: meant for
+// dt_s <= m.dt_s (the usual case, a controller faster than the record); coarser resampling
+// drops content above the new Nyquist frequency by aliasing it. The source is kept.
+// Throws std::invalid_argument unless dt_s is finite and > 0 and m holds at least 2 samples with
+// a finite dt_s > 0, or when the result would hold fewer than 2 or more than 2^28 samples.
+GroundMotion resample(const GroundMotion& m, double dt_s);
+
+}  // namespace rths::sim

@@ -1,0 +1,163 @@
+// rths-sim: offline emulation of whole hybrid tests (no CAN).
+//   rths-sim emulate MODEL.toml --excitation sine-sweep|FILE.csv [--scale-g G] --delay-s T
+//            [--dt S] [--mode paper|rig] [--compensation none|poly:N|adaptive] [--interlock on|off]
+//            [--limit FILE] [--margin-s M] --out DIR [--json]
+// Exit codes: 0 ran (whatever the outcome: read the summary), 1 internal error, 2 bad input,
+// 3 output not written.
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "emulation.hpp"
+#include "limit_file.hpp"
+#include "output_dir.hpp"
+#include "plot.hpp"
+#include "rths/version.hpp"
+
+namespace {
+
+using namespace rths;
+
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+control::ControllerConfig parse_compensation(const std::string& text, control::ControllerConfig c) {
+  if (text == "none") {
+    c.compensation = control::CompensationMode::none;
+  } else if (text == "adaptive") {
+    c.compensation = control::CompensationMode::adaptive;
+  } else if (text.rfind("poly:", 0) == 0 && text.size() == 6 && text[5] >= '0' && text[5] <= '3') {
+    c.compensation = control::CompensationMode::polynomial;
+    c.polynomial_order = text[5] - '0';
+  } else {
+    throw BadInput("--compensation must be none, poly:0..poly:3 or adaptive (got '" + text + "')");
+  }
+  return c;
+}
+
+std::string plot_script(const sim::EmulationRequest& req, std::size_t floors) {
+  std::string s = "set terminal pngcairo noenhanced size 1100,600 font ',10'\nset output 'displacement.png'\n"
+                  "set datafile separator ','\nset grid\nset key outside right\nset xlabel 'time [s]'\n"
+                  "set ylabel 'displacement [m]'\nset title " +
+                  analysis::gp_quote(req.model.name + ": floor displacements, delay " + std::to_string(req.delay_s * 1e3) + " ms") +
+                  "\nplot ";
+  for (std::size_t j = 0; j < floors; ++j)
+    s += (j ? ", " : "") + std::string("'history.csv' skip 1 using 1:") + std::to_string(j + 3) + " with lines lw 1.5 title 'x" +
+         std::to_string(j + 1) + "'";
+  return s + "\n";
+}
+
+double largest(const nlohmann::json& values) {
+  double m = 0.0;
+  for (const auto& v : values) m = std::max(m, v.get<double>());
+  return m;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"rths-sim " + std::string(kVersion) + ": offline emulation of real-time hybrid tests"};
+  app.require_subcommand(1);
+  std::string model_path, excitation, out_dir, mode = "paper", compensation = "none", interlock = "on", limit_path,
+                                          scalar = "double";
+  double scale_g = 0.0, delay = 0.0, dt = 0.0, tc = 0.0, comp_delay = -1.0;
+  bool json = false;
+  auto* em = app.add_subcommand("emulate", "Run one emulated test and summarise it");
+  em->add_option("model", model_path, "Model file (TOML)")->required();
+  em->add_option("--excitation", excitation, "sine-sweep (0.15 g, 1 -> 10 Hz at 0.45 Hz/s) or a CSV time_s,accel_g")->required();
+  em->add_option("--scale-g", scale_g, "Scale the record to this peak ground acceleration [g]");
+  em->add_option("--delay-s", delay, "Actuator delay [s]")->required();
+  em->add_option("--dt", dt, "Time step [s] (default: the model's dt_s)");
+  em->add_option("--mode", mode, "paper: whole frame + delayed force; rig: firmware controller + specimen")->capture_default_str();
+  em->add_option("--compensation", compensation, "none | poly:N (N = 0..3) | adaptive (rig mode)")->capture_default_str();
+  em->add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate (default: --delay-s)");
+  em->add_option("--interlock", interlock, "on | off: tau_cr interlock and energy indicator (rig mode)")->capture_default_str();
+  em->add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
+  em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig mode; 0: pure delay)");
+  em->add_option("--scalar", scalar, "Controller arithmetic: double | float (rig mode)")->capture_default_str();
+  em->add_option("--out", out_dir, "Output directory")->required();
+  em->add_flag("--json", json, "Print the summary as JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  sim::EmulationRequest req;
+  req.model = analysis::load_model_file(model_path);
+  if (!(delay >= 0.0) || !std::isfinite(delay)) throw BadInput("--delay-s must be a finite number >= 0");
+  if (dt < 0.0 || !std::isfinite(dt)) throw BadInput("--dt must be positive");
+  req.dt_s = dt;
+  req.delay_s = delay;
+  const double step = dt > 0.0 ? dt : req.model.integration.dt_s;
+  if (excitation == "sine-sweep") {
+    req.ground = sim::sine_sweep(0.15, 1.0, 10.0, 0.45, step);
+  } else {
+    req.ground = sim::read_ground_motion_csv(excitation);
+  }
+  if (scale_g > 0.0) req.ground = sim::scale_to_pga(req.ground, scale_g);
+  if (mode != "paper" && mode != "rig") throw BadInput("--mode must be paper or rig");
+  req.mode = mode == "rig" ? sim::EmulationMode::rig : sim::EmulationMode::paper;
+  req.controller = parse_compensation(compensation, req.controller);
+  req.controller.compensated_delay_s = comp_delay >= 0.0 ? comp_delay : delay;
+  if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
+  req.controller.interlock = interlock == "on";
+  req.controller.stroke_limit_m = 1.0;
+  req.controller.force_limit_N = 1e7;
+  req.actuator_time_constant_s = tc;
+  if (scalar != "double" && scalar != "float") throw BadInput("--scalar must be double or float");
+  req.scalar = scalar == "float" ? sim::ControllerScalar::float32 : sim::ControllerScalar::float64;
+  if (req.mode == sim::EmulationMode::rig && req.controller.interlock) {
+    if (limit_path.empty()) throw BadInput("--interlock on needs --limit FILE (from rths-analyze limit)");
+    req.limit = analysis::read_limit_file(limit_path);
+  }
+
+  const sim::EmulationResult r = sim::emulate(req);
+  if (!r.error.empty()) throw BadInput(r.error);
+  analysis::write_outputs(out_dir, {{"history.csv", r.csv},
+                                    {"summary.json", r.summary.dump(2) + "\n"},
+                                    {"displacement.gp", plot_script(req, req.model.stories.size())}});
+  if (analysis::gnuplot_available()) analysis::run_gnuplot(out_dir, "displacement.gp");
+  if (json) {
+    std::cout << r.summary.dump(2) << "\n";
+  } else {
+    const nlohmann::json& sm = r.summary;
+    std::string outcome = sm["stable"].get<bool>() ? "stable" : "DIVERGED";
+    if (sm["tripped"].get<bool>())
+      outcome += ", TRIPPED(" + sm["trip_reason"].get<std::string>() + ") at " + std::to_string(sm["trip_time_s"].get<double>()) + " s";
+    std::printf("%s mode, delay %.4f ms: %s; peak |x| = %.4g m (no delay: %.4g m), RMS error vs no delay %.3g\n",
+                mode.c_str(), delay * 1e3, outcome.c_str(), largest(sm["peak_abs_disp_m"]),
+                largest(sm["no_delay_peak_abs_disp_m"]), sm["rms_error_vs_target"].get<double>());
+    std::printf("wrote %s/{history.csv, summary.json, displacement.png}\n", out_dir.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const analysis::ModelFileError& e) {
+    std::cerr << "rths-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const sim::ExcitationError& e) {
+    std::cerr << "rths-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const analysis::LimitFileError& e) {
+    std::cerr << "rths-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const BadInput& e) {
+    std::cerr << "rths-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "rths-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "rths-sim: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,53 @@
+#pragma once
+// Rig mode: the numerical substructure is run by the firmware controller itself
+// (rths::control::Controller, the code that runs on the rig), the physical substructure is
+// integrated finely (RK4 sub-steps) behind an actuator model: the command trajectory delayed by
+// tau, optionally through first-order actuator dynamics. The same code path as a real test,
+// without CAN.
+//
+// The actuator reproduces its reference trajectory tau late, and so does the table's ground
+// motion: the specimen feels ag(t - tau). Then the rig is the paper's model shifted in time on
+// the physical side, and its characteristic equation is the analysis tool's (docs/theory.md).
+
+#include <Eigen/Dense>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "rths/control/controller.hpp"
+#include "rths/limit/limit_artifact.hpp"
+#include "rths/model/story.hpp"
+
+namespace rths::sim {
+
+enum class ControllerScalar { float64, float32 };
+
+struct RigOptions {
+  double dt_s = 1.0 / 2048.0;
+  double lambda = 4.0;
+  double actuator_delay_s = 0.0;
+  double actuator_time_constant_s = 0.0;  // first-order actuator dynamics; 0: pure delay
+  int substeps = 16;                      // RK4 steps of the specimen per control tick
+  double duration_s = 10.0;               // then finish() and the ramp
+  control::ControllerConfig controller{};
+  const limit::LimitArtifact* limit = nullptr;  // required when controller.interlock
+  ControllerScalar scalar = ControllerScalar::float64;
+  std::function<double(double)> ground;  // ground acceleration [m/s^2] at t
+};
+
+struct RigRun {
+  double dt_s = 0.0;
+  int numerical_floors = 0, physical_floors = 0, actuators = 0;
+  std::vector<double> time_s, ground_accel_mps2;
+  std::vector<Eigen::VectorXd> numerical_m, physical_m;  // floor displacements
+  std::vector<Eigen::VectorXd> target_m, command_m, measured_m, force_N;
+  std::vector<double> residual_delay_s;
+  control::State final_state = control::State::idle;
+  control::TripReason trip_reason = control::TripReason::none;
+  double trip_time_s = -1.0;
+  std::string error;  // non-empty: the run could not start (the reason)
+};
+
+RigRun run_rig_mode(const std::vector<model::Story>& stories, const RigOptions& opt);
+
+}  // namespace rths::sim

@@ -1,0 +1,316 @@
+// Every state-machine transition and every protection of the controller, and the proof that a
+// whole test (arm, run, trip or finish, ramp, reset) uses no heap after configure().
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <array>
+#include <vector>
+
+#include "allocation_counter.hpp"
+#include "limit_command.hpp"
+#include "model_file.hpp"
+#include "rths/control/controller.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace rths::control;
+
+namespace {
+
+constexpr double kDt = 1.0 / 2048;
+using Ctl = Controller<1, 1, double>;
+
+std::vector<rths::model::Story> paper_2dof() {
+  const double k = std::pow(2.0 * M_PI * 5.0, 2.0), c = 2.0 * 0.044 * std::sqrt(k);
+  using rths::model::Substructure;
+  return {{1.0, k, c, Substructure::numerical, Substructure::numerical},
+          {1.0, k, c, Substructure::physical, Substructure::physical}};
+}
+
+rths::limit::LimitArtifact paper_limit(double margin = 0.0005) {
+  rths::analysis::FrameModel m;
+  m.stories = paper_2dof();
+  m.integration.dt_s = kDt;
+  return rths::analysis::build_limit(m, kDt, margin, 1).artifact;
+}
+
+// The specimen of the paper's upper story (1 kg on its story spring and damper) on an actuator
+// that reaches each command `delay_ticks` ticks late; semi-implicit sub-steps.
+struct Plant {
+  int delay_ticks = 0;
+  double m = 1.0, k = std::pow(2.0 * M_PI * 5.0, 2.0), c = 2.0 * 0.044 * std::sqrt(std::pow(2.0 * M_PI * 5.0, 2.0));
+  std::array<double, 64> ring{};  // commands, a fixed ring: the plant must not allocate either
+  long sent = 0;
+  double base = 0.0, x = 0.0, v = 0.0;
+  TickInput<1> feedback(double ag) {
+    TickInput<1> in;
+    in.measured_displacement_m(0) = base;
+    in.measured_force_N(0) = k * (x - base) + c * v;  // specimen drift rate ~ v relative (base slow)
+    in.ground_accel_mps2 = ag;
+    return in;
+  }
+  void apply(double command, double ag) {
+    ring[static_cast<std::size_t>(sent % 64)] = command;
+    const long age = std::min<long>(delay_ticks, sent);
+    const double target = ring[static_cast<std::size_t>((sent - age) % 64)];
+    ++sent;
+    const int sub = 16;
+    const double h = kDt / sub, b0 = base;
+    for (int i = 1; i <= sub; ++i) {
+      const double b = b0 + (target - b0) * i / sub, bd = (target - b0) / kDt;
+      const double a = (-k * (x - b) - c * (v - bd)) / m - ag;
+      v += h * a;
+      x += h * v;
+    }
+    base = target;
+  }
+};
+
+struct Fixture {
+  std::vector<rths::model::Story> stories = paper_2dof();
+  Ctl ctl;
+  ControllerConfig cfg;
+  rths::limit::LimitArtifact limit = paper_limit();
+  Plant plant;
+
+  void configure() { CHECK_TRUE(ctl.configure(stories.data(), stories.size(), kDt, 4.0, cfg) == ConfigureStatus::ok); }
+  void arm_and_start() {
+    configure();
+    CHECK_TRUE(ctl.arm(&limit) == ArmStatus::ok);
+    CHECK_TRUE(ctl.start());
+  }
+  // n ticks of 2 Hz ground shaking; returns the last output.
+  TickOutput<1> run(int n, double amp = 1.0) {
+    TickOutput<1> out;
+    for (int i = 0; i < n; ++i) {
+      const double ag = amp * std::sin(2 * M_PI * 2.0 * ctl.time_s());
+      out = ctl.tick(plant.feedback(ag));
+      plant.apply(out.command_m(0), ag);
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+TEST_GROUP(ControllerStates) {
+  Fixture* f = nullptr;
+  void setup() override { f = new Fixture; }
+  void teardown() override { delete f; }
+};
+
+TEST(ControllerStates, IdleArmedRunningCompletedIdle) {
+  f->configure();
+  CHECK_TRUE(f->ctl.state() == State::idle);
+  CHECK_TRUE(f->ctl.arm(&f->limit) == ArmStatus::ok);
+  CHECK_TRUE(f->ctl.state() == State::armed);
+  CHECK_TRUE(f->ctl.start());
+  CHECK_TRUE(f->ctl.state() == State::running);
+  f->run(2048);
+  CHECK_TRUE(f->ctl.state() == State::running);
+  CHECK_TRUE(f->ctl.finish());
+  CHECK_TRUE(f->ctl.state() == State::completed);
+  CHECK_FALSE(f->ctl.reset());  // the ramp is not finished
+  f->run(static_cast<int>(f->cfg.ramp_time_s / kDt) + 2);
+  CHECK_TRUE(f->ctl.reset());
+  CHECK_TRUE(f->ctl.state() == State::idle);
+  LONGS_EQUAL(TripReason::none == f->ctl.trip_reason(), true);
+}
+
+TEST(ControllerStates, RefusedTransitionsChangeNothing) {
+  f->configure();
+  const auto t0 = f->ctl.transitions();
+  CHECK_FALSE(f->ctl.start());   // IDLE -> RUNNING is not a path
+  CHECK_FALSE(f->ctl.finish());
+  CHECK_FALSE(f->ctl.stop());
+  CHECK_FALSE(f->ctl.reset());
+  CHECK_TRUE(f->ctl.arm(nullptr) == ArmStatus::limit_required);  // interlock on needs a limit
+  LONGS_EQUAL(t0, f->ctl.transitions());
+  CHECK_TRUE(f->ctl.state() == State::idle);
+  CHECK_TRUE(f->ctl.arm(&f->limit) == ArmStatus::ok);
+  CHECK_TRUE(f->ctl.arm(&f->limit) == ArmStatus::not_idle);
+  CHECK_FALSE(f->ctl.finish());  // ARMED -> COMPLETED is not a path
+  CHECK_TRUE(f->ctl.start());
+  CHECK_TRUE(f->ctl.configure(f->stories.data(), f->stories.size(), kDt, 4.0, f->cfg) == ConfigureStatus::running);
+  CHECK_FALSE(f->ctl.reset());
+  CHECK_TRUE(f->ctl.state() == State::running);
+}
+
+TEST(ControllerStates, ArmRefusesABadArtifactWithTheReason) {
+  f->configure();
+  rths::limit::LimitArtifact bad = f->limit;
+  bad.tau_cr_s *= 1.01;  // edited after sealing
+  CHECK_TRUE(f->ctl.arm(&bad) == ArmStatus::artifact_rejected);
+  CHECK_TRUE(f->ctl.last_arm_check() == rths::limit::ArmCheck::integrity_mismatch);
+  // A limit for another model: hash mismatch.
+  std::vector<rths::model::Story> other = f->stories;
+  other[0].mass_kg = 2.0;
+  Ctl c2;
+  CHECK_TRUE(c2.configure(other.data(), other.size(), kDt, 4.0, f->cfg) == ConfigureStatus::ok);
+  CHECK_TRUE(c2.arm(&f->limit) == ArmStatus::artifact_rejected);
+  CHECK_TRUE(c2.last_arm_check() == rths::limit::ArmCheck::model_hash_mismatch);
+  // Another time step: dt mismatch.
+  Ctl c3;
+  CHECK_TRUE(c3.configure(f->stories.data(), f->stories.size(), 2 * kDt, 4.0, f->cfg) == ConfigureStatus::ok);
+  CHECK_TRUE(c3.arm(&f->limit) == ArmStatus::artifact_rejected);
+  CHECK_TRUE(c3.last_arm_check() == rths::limit::ArmCheck::dt_mismatch);
+  CHECK_TRUE(f->ctl.state() == State::idle);
+}
+
+TEST(ControllerStates, IdleAndArmedHoldTheSafePosition) {
+  f->cfg.safe_position_m = 0.002;
+  f->configure();
+  CHECK_TRUE(f->ctl.tick(f->plant.feedback(0.3)).command_m(0) == 0.002);
+  CHECK_TRUE(f->ctl.arm(&f->limit) == ArmStatus::ok);
+  CHECK_TRUE(f->ctl.tick(f->plant.feedback(0.3)).command_m(0) == 0.002);
+  DOUBLES_EQUAL(0.0, f->ctl.time_s(), 0.0);  // nothing integrated
+}
+
+namespace {
+
+void expect_trip(Fixture& f, TripReason reason) {
+  CHECK_TRUE(f.ctl.state() == State::tripped);
+  STRCMP_EQUAL(to_string(reason), to_string(f.ctl.trip_reason()));
+}
+
+// After a trip the command ramps to the safe position: bounded steps, no jump, and it stays there.
+void expect_smooth_ramp(Fixture& f, double from) {
+  const double T = f.cfg.ramp_time_s;
+  const double max_step = M_PI / 2 * std::abs(from - f.cfg.safe_position_m) / T * kDt * 1.01 + 1e-15;
+  double prev = from;
+  const double t_trip = f.ctl.time_s();
+  for (int i = 0; i < static_cast<int>(T / kDt) + 10; ++i) {
+    const double c = f.ctl.tick(f.plant.feedback(0.0)).command_m(0);
+    CHECK_TRUE(std::abs(c - prev) <= max_step);
+    prev = c;
+  }
+  DOUBLES_EQUAL(f.cfg.safe_position_m, prev, 0.0);
+  DOUBLES_EQUAL(t_trip, f.ctl.time_s(), 0.0);  // the integrator stopped
+}
+
+}  // namespace
+
+TEST(ControllerStates, StaleFeedbackTrips) {
+  f->arm_and_start();
+  f->run(1000);
+  const double last = f->ctl.tick(f->plant.feedback(0.0)).command_m(0);
+  TickInput<1> silent = f->plant.feedback(0.0);
+  silent.feedback_fresh = false;
+  double before_trip = last;  // the loop goes on with the last feedback held until the watchdog fires
+  for (int i = 0; i < f->cfg.stale_feedback_ticks - 1; ++i) {
+    const TickOutput<1> o = f->ctl.tick(silent);
+    CHECK_TRUE(o.state == State::running);
+    before_trip = o.command_m(0);
+  }
+  const TickOutput<1> out = f->ctl.tick(silent);
+  CHECK_TRUE(out.state == State::tripped);
+  expect_trip(*f, TripReason::stale_feedback);
+  // The ramp starts where the command was: the trip tick already takes its first (bounded) step.
+  const double first_step = M_PI / 2 * std::abs(before_trip - f->cfg.safe_position_m) / f->cfg.ramp_time_s * kDt;
+  DOUBLES_EQUAL(before_trip, out.command_m(0), first_step);
+  expect_smooth_ramp(*f, out.command_m(0));
+}
+
+TEST(ControllerStates, NotFiniteForceTrips) {
+  f->arm_and_start();
+  f->run(100);
+  TickInput<1> in = f->plant.feedback(0.0);
+  in.measured_force_N(0) = NAN;
+  f->ctl.tick(in);
+  expect_trip(*f, TripReason::not_finite);
+}
+
+TEST(ControllerStates, ForceAndStrokeLimitsTrip) {
+  f->arm_and_start();
+  TickInput<1> in = f->plant.feedback(0.0);
+  in.measured_force_N(0) = 2 * f->cfg.force_limit_N;
+  f->ctl.tick(in);
+  expect_trip(*f, TripReason::force_limit);
+
+  Fixture g;
+  g.arm_and_start();
+  TickInput<1> s = g.plant.feedback(0.0);
+  s.measured_displacement_m(0) = -1.5 * g.cfg.stroke_limit_m;
+  g.ctl.tick(s);
+  expect_trip(g, TripReason::stroke_limit);
+}
+
+TEST(ControllerStates, DeadlineOverrunTrips) {
+  f->cfg.deadline_s = 0.0002;
+  f->arm_and_start();
+  TickInput<1> in = f->plant.feedback(0.0);
+  in.last_tick_duration_s = 0.0001;
+  CHECK_TRUE(f->ctl.tick(in).state == State::running);
+  in.last_tick_duration_s = 0.0003;
+  f->ctl.tick(in);
+  expect_trip(*f, TripReason::deadline_overrun);
+}
+
+TEST(ControllerStates, OperatorStopTripsAndResets) {
+  f->arm_and_start();
+  const double c = f->run(3000).command_m(0);
+  CHECK_TRUE(f->ctl.stop());
+  expect_trip(*f, TripReason::operator_stop);
+  expect_smooth_ramp(*f, c);
+  CHECK_TRUE(f->ctl.reset());
+  CHECK_TRUE(f->ctl.state() == State::idle);
+}
+
+TEST(ControllerStates, DelayAboveTheLimitTripsAndBelowDoesNot) {
+  // tau_cr (discrete, dt = 1/2048) = 6.22 ms, margin 0.5 ms: threshold 5.72 ms.
+  f->plant.delay_ticks = 6;  // 2.9 ms: well below the threshold
+  f->arm_and_start();
+  f->run(4 * 2048, 0.5);
+  CHECK_TRUE(f->ctl.state() == State::running);
+  DOUBLES_EQUAL(6 * kDt, f->ctl.residual_delay_s(), 0.3e-3);
+
+  Fixture g;
+  g.plant.delay_ticks = 14;  // 6.8 ms: above tau_cr
+  g.arm_and_start();
+  g.run(4 * 2048, 0.5);
+  expect_trip(g, TripReason::delay_limit);
+  CHECK_TRUE(g.ctl.trip_time_s() < 1.0);
+}
+
+TEST(ControllerStates, InterlockOffArmsWithoutALimitAndDoesNotTripOnDelay) {
+  f->cfg.interlock = false;
+  f->plant.delay_ticks = 10;  // 4.9 ms: stable, but over a 4 ms "limit" if one were enforced
+  f->configure();
+  CHECK_TRUE(f->ctl.arm(nullptr) == ArmStatus::ok);
+  CHECK_TRUE(f->ctl.start());
+  f->run(2 * 2048, 0.5);
+  CHECK_TRUE(f->ctl.state() == State::running);
+}
+
+TEST_GROUP(AllocationFree){};
+
+TEST(AllocationFree, TheCounterSeesAllocations) {
+  rths::test::start_counting_allocations();
+  std::vector<int>* v = new std::vector<int>(100);
+  const std::size_t n = rths::test::stop_counting_allocations();
+  delete v;
+  CHECK_TRUE(n >= 2);  // the vector object and its buffer: the hook works
+}
+
+TEST(AllocationFree, AWholeTestUsesNoHeapAfterConfigure) {
+  Fixture* fx = new Fixture;
+  fx->plant.delay_ticks = 14;
+  fx->configure();
+  rths::test::start_counting_allocations();
+  const bool armed = fx->ctl.arm(&fx->limit) == ArmStatus::ok;
+  const bool started = fx->ctl.start();
+  TickOutput<1> out;
+  double ag = 0.0;
+  for (int i = 0; i < 3 * 2048; ++i) {  // runs into the delay trip, ramps, and holds
+    ag = 0.5 * std::sin(2 * M_PI * 2.0 * i * kDt);
+    out = fx->ctl.tick(fx->plant.feedback(ag));
+    fx->plant.apply(out.command_m(0), ag);
+  }
+  const bool reset = fx->ctl.reset();
+  const std::size_t n = rths::test::stop_counting_allocations();
+  CHECK_TRUE(armed && started && reset);
+  CHECK_TRUE(fx->ctl.state() == State::idle);
+  LONGS_EQUAL(0, n);
+  delete fx;
+}

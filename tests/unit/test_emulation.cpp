@@ -1,0 +1,182 @@
+// The offline emulation against the analysis tool and the acceptance cases of the paper's
+// numerical verification (Figs. 13-19), and the interlock in rig mode.
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "emulation.hpp"
+#include "excitation.hpp"
+#include "frame_matrices.hpp"
+#include "limit_command.hpp"
+#include "loop_model.hpp"
+#include "paper_emulator.hpp"
+#include "rig_emulator.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace rths;
+
+namespace {
+
+analysis::FrameModel paper_model(double dt) {
+  analysis::FrameModel m = analysis::load_model_file(RTHS_SOURCE_DIR "/examples/paper_2dof.toml");
+  m.integration.dt_s = dt;
+  return m;
+}
+
+sim::GroundMotion el_centro() {
+  return sim::scale_to_pga(sim::read_ground_motion_csv(RTHS_SHARED_DIR "/data/ground_motions/elcentro_1940_ns_chopra.csv"), 0.5);
+}
+
+// Growth rate [1/s] of |x| from the peaks of the last part of a free response.
+double envelope_rate(const sim::PaperRun& r, int floor, double t0, double t1) {
+  std::vector<double> t, lp;
+  for (std::size_t k = 1; k + 1 < r.time_s.size(); ++k) {
+    const double a = std::abs(r.displacement_m[k - 1](floor)), b = std::abs(r.displacement_m[k](floor)),
+                 c = std::abs(r.displacement_m[k + 1](floor));
+    if (r.time_s[k] >= t0 && r.time_s[k] <= t1 && b > a && b >= c) t.push_back(r.time_s[k]), lp.push_back(std::log(b));
+  }
+  const double n = static_cast<double>(t.size());
+  double st = 0, sl = 0, stt = 0, stl = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) st += t[i], sl += lp[i], stt += t[i] * t[i], stl += t[i] * lp[i];
+  return (n * stl - st * sl) / (n * stt - st * st);
+}
+
+double spectral_rate(const analysis::FrameMatrices& f, double dt, int k) {
+  const auto L = analysis::discrete_loop(f, dt, 4.0);
+  double rho = 0.0;
+  for (const auto& p : analysis::closed_loop_poles(L, {analysis::Domain::discrete, analysis::DelayKind::exact, 1, dt}, k * dt))
+    rho = std::max(rho, std::abs(p));
+  return std::log(rho) / dt;
+}
+
+}  // namespace
+
+TEST_GROUP(PaperEmulation){};
+
+TEST(PaperEmulation, GrowthRateEqualsTheAnalysisPoles) {
+  const double dt = 10.0 / 2048;
+  const auto f = analysis::assemble_frame(paper_model(dt).stories);
+  auto pulse = [dt](double t) { return t < 1.5 * dt ? 1.0 : 0.0; };
+  // Unstable delays (9.8 and 14.6 ms): the growing mode dominates the free response, and its
+  // envelope grows at the rate of the largest closed-loop pole of the analysis model.
+  for (int k : {2, 3}) {
+    const sim::PaperRun r = sim::run_paper_mode(f, dt, 4.0, k * dt, pulse, 8.0, 1e30);
+    const double measured = envelope_rate(r, 0, 3.0, 8.0), predicted = spectral_rate(f, dt, k);
+    CHECK_TRUE(predicted > 0);
+    DOUBLES_EQUAL(predicted, measured, 0.02 * predicted);
+  }
+  // A stable delay (4.9 ms): two modes decay and beat, so only the sign is compared.
+  const sim::PaperRun r = sim::run_paper_mode(f, dt, 4.0, dt, pulse, 8.0, 1e30);
+  CHECK_TRUE(spectral_rate(f, dt, 1) < 0);
+  CHECK_TRUE(envelope_rate(r, 0, 3.0, 8.0) < 0);
+}
+
+TEST(PaperEmulation, BoundedAt10And_DivergingAt20And40Over2048ForBothExcitations) {
+  const double dt = 10.0 / 2048;
+  for (int which = 0; which < 2; ++which) {
+    sim::EmulationRequest req;
+    req.model = paper_model(dt);
+    req.ground = which == 0 ? sim::sine_sweep(0.15, 1.0, 10.0, 0.45, dt) : el_centro();
+    double previous_divergence = 1e9;
+    for (int n : {10, 20, 40}) {
+      req.delay_s = n / 2048.0;
+      const sim::EmulationResult r = sim::emulate(req);
+      CHECK_TRUE(r.error.empty());
+      if (n == 10) {
+        CHECK_TRUE(r.summary["stable"].get<bool>());
+      } else {
+        CHECK_FALSE(r.summary["stable"].get<bool>());
+        const double t = r.summary["divergence_time_s"].get<double>();
+        CHECK_TRUE(t < previous_divergence);  // faster at 40/2048 than at 20/2048
+        previous_divergence = t;
+      }
+    }
+  }
+}
+
+TEST_GROUP(RigEmulation){};
+
+TEST(RigEmulation, AgreesWithPaperModeAtSmallTimeStep) {
+  // Pure actuator delay: the rig is the paper's model shifted in time on the physical side.
+  sim::EmulationRequest req;
+  req.model = paper_model(1.0 / 2048);
+  req.ground = el_centro();
+  req.delay_s = 0.002;
+  req.controller.interlock = false;
+  req.controller.stroke_limit_m = 1.0;
+  const sim::EmulationResult paper = sim::emulate(req);
+  req.mode = sim::EmulationMode::rig;
+  const sim::EmulationResult rig = sim::emulate(req);
+  CHECK_TRUE(rig.error.empty());
+  const double e_paper = paper.summary["rms_error_vs_target"].get<double>();
+  const double e_rig = rig.summary["rms_error_vs_target"].get<double>();
+  DOUBLES_EQUAL(e_paper, e_rig, 0.02);
+  const double p0 = paper.summary["peak_abs_disp_m"][0].get<double>(), p1 = rig.summary["peak_abs_disp_m"][0].get<double>();
+  DOUBLES_EQUAL(p0, p1, 0.02 * p0);
+}
+
+TEST(RigEmulation, InterlockNeverTripsBelowTheLimitAndTripsAboveTauCrBeforeTheResponseGrows) {
+  // Margin 1 ms: the energy indicator (the second, independent protection) cannot tell a loop
+  // whose critical mode has zeta_eq < ~0.5 % from an unstable one within seconds, and under the
+  // swept sine it fires from 5.5 ms (0.56 ms below tau_cr); docs/safety.md gives the figures.
+  const double dt = 10.0 / 2048, margin = 0.001;
+  sim::EmulationRequest req;
+  req.model = paper_model(dt);
+  req.mode = sim::EmulationMode::rig;
+  req.controller.stroke_limit_m = 1.0;
+  req.controller.force_limit_N = 1e7;
+  req.limit = analysis::build_limit(req.model, dt, margin, 1).artifact;
+  const double tau_cr = req.limit->tau_cr_s;
+  for (int which = 0; which < 2; ++which) {
+    req.ground = which == 0 ? sim::sine_sweep(0.15, 1.0, 10.0, 0.45, dt) : el_centro();
+    for (double tau : {0.0, 0.002, 0.004, tau_cr - margin - 0.0001}) {
+      req.delay_s = tau;
+      const sim::EmulationResult r = sim::emulate(req);
+      CHECK_TRUE(r.error.empty());
+      CHECK_FALSE(r.summary["tripped"].get<bool>());
+    }
+    for (double tau : {tau_cr + 0.0005, 0.008, 0.012}) {
+      req.delay_s = tau;
+      const sim::EmulationResult r = sim::emulate(req);
+      CHECK_TRUE(r.summary["tripped"].get<bool>());
+      STRCMP_EQUAL("delay_limit", r.summary["trip_reason"].get<std::string>().c_str());
+      for (std::size_t j = 0; j < 2; ++j)
+        CHECK_TRUE(r.summary["peak_abs_disp_m"][j].get<double>() <= 1.5 * r.summary["no_delay_peak_abs_disp_m"][j].get<double>());
+    }
+  }
+}
+
+TEST(RigEmulation, EnergyIndicatorAloneCatchesTheInstability) {
+  const double dt = 10.0 / 2048;
+  sim::EmulationRequest req;
+  req.model = paper_model(dt);
+  req.mode = sim::EmulationMode::rig;
+  req.ground = el_centro();
+  req.controller.stroke_limit_m = 10.0;
+  req.controller.force_limit_N = 1e9;
+  req.controller.delay_confirm_s = 1e9;  // the delay interlock never confirms: the indicator is alone
+  req.limit = analysis::build_limit(req.model, dt, 0.0005, 1).artifact;
+  req.delay_s = 0.009;
+  const sim::EmulationResult r = sim::emulate(req);
+  CHECK_TRUE(r.summary["tripped"].get<bool>());
+  STRCMP_EQUAL("energy_injection", r.summary["trip_reason"].get<std::string>().c_str());
+  // ... and it does not fire on a stable loop under the same record.
+  req.delay_s = 0.004;
+  CHECK_FALSE(sim::emulate(req).summary["tripped"].get<bool>());
+}
+
+TEST(RigEmulation, FloatControllerTracksDouble) {
+  sim::EmulationRequest req;
+  req.model = paper_model(1.0 / 2048);
+  req.ground = el_centro();
+  req.delay_s = 0.002;
+  req.mode = sim::EmulationMode::rig;
+  req.controller.interlock = false;
+  const double p64 = sim::emulate(req).summary["peak_abs_disp_m"][0].get<double>();
+  req.scalar = sim::ControllerScalar::float32;
+  const double p32 = sim::emulate(req).summary["peak_abs_disp_m"][0].get<double>();
+  DOUBLES_EQUAL(p64, p32, 1e-3 * p64);
+}
