@@ -101,7 +101,9 @@ EmulationResult emulate(const EmulationRequest& req) {
   s["trip_time_s"] = tripped ? nlohmann::json(run.rig.trip_time_s) : nlohmann::json(nullptr);
   if (req.mode == EmulationMode::rig) {
     s["final_state"] = control::to_string(run.rig.final_state);
-    s["controller_scalar"] = req.scalar == ControllerScalar::float32 ? "float" : "double";
+    s["controller_scalar"] = req.scalar == ControllerScalar::float32        ? "float"
+                             : req.scalar == ControllerScalar::fixed_q31_32 ? "q31.32"
+                                                                             : "double";
     s["final_residual_delay_s"] = run.rig.residual_delay_s.empty() ? 0.0 : run.rig.residual_delay_s.back();
   }
 

@@ -76,7 +76,7 @@ int run(int argc, char** argv) {
   em->add_option("--interlock", interlock, "on | off: tau_cr interlock and energy indicator (rig mode)")->capture_default_str();
   em->add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
   em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig mode; 0: pure delay)");
-  em->add_option("--scalar", scalar, "Controller arithmetic: double | float (rig mode)")->capture_default_str();
+  em->add_option("--scalar", scalar, "Controller arithmetic: double | float | q31.32 (fixed point; rig mode)")->capture_default_str();
   em->add_option("--out", out_dir, "Output directory")->required();
   em->add_flag("--json", json, "Print the summary as JSON");
 
@@ -108,8 +108,10 @@ int run(int argc, char** argv) {
   req.controller.stroke_limit_m = 1.0;
   req.controller.force_limit_N = 1e7;
   req.actuator_time_constant_s = tc;
-  if (scalar != "double" && scalar != "float") throw BadInput("--scalar must be double or float");
-  req.scalar = scalar == "float" ? sim::ControllerScalar::float32 : sim::ControllerScalar::float64;
+  if (scalar != "double" && scalar != "float" && scalar != "q31.32") throw BadInput("--scalar must be double, float or q31.32");
+  req.scalar = scalar == "float"    ? sim::ControllerScalar::float32
+               : scalar == "q31.32" ? sim::ControllerScalar::fixed_q31_32
+                                    : sim::ControllerScalar::float64;
   if (req.mode == sim::EmulationMode::rig && req.controller.interlock) {
     if (limit_path.empty()) throw BadInput("--interlock on needs --limit FILE (from rths-analyze limit)");
     req.limit = analysis::read_limit_file(limit_path);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <memory>
 
+#include "rths/fixed/q_format_eigen.hpp"
+
 namespace rths::sim {
 namespace {
 
@@ -213,7 +215,12 @@ RigRun run(const std::vector<model::Story>& stories, const RigOptions& opt) {
 
 template <int N, int R>
 RigRun run_scalar(const std::vector<model::Story>& stories, const RigOptions& opt) {
-  return opt.scalar == ControllerScalar::float32 ? run<N, R, float>(stories, opt) : run<N, R, double>(stories, opt);
+  switch (opt.scalar) {
+    case ControllerScalar::float32: return run<N, R, float>(stories, opt);
+    case ControllerScalar::fixed_q31_32: return run<N, R, fixed::Q31_32>(stories, opt);
+    case ControllerScalar::float64: break;
+  }
+  return run<N, R, double>(stories, opt);
 }
 
 }  // namespace

@@ -20,7 +20,7 @@
 
 namespace rths::sim {
 
-enum class ControllerScalar { float64, float32 };
+enum class ControllerScalar { float64, float32, fixed_q31_32 };
 
 struct RigOptions {
   double dt_s = 1.0 / 2048.0;

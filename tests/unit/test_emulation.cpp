@@ -180,3 +180,28 @@ TEST(RigEmulation, FloatControllerTracksDouble) {
   const double p32 = sim::emulate(req).summary["peak_abs_disp_m"][0].get<double>();
   DOUBLES_EQUAL(p64, p32, 1e-3 * p64);
 }
+
+TEST(RigEmulation, FixedPointControllerMatchesDoubleOnElCentro) {
+  // The bar: peak deviation at most 1e-3 relative, identical trip decisions.
+  const double dt = 1.0 / 2048;
+  sim::EmulationRequest req;
+  req.model = paper_model(dt);
+  req.ground = el_centro();
+  req.mode = sim::EmulationMode::rig;
+  req.limit = analysis::build_limit(req.model, dt, 0.0005, 1).artifact;
+  for (double tau : {0.002, 0.007}) {  // below and above tau_cr = 6.22 ms
+    req.delay_s = tau;
+    req.scalar = sim::ControllerScalar::float64;
+    const nlohmann::json a = sim::emulate(req).summary;
+    req.scalar = sim::ControllerScalar::fixed_q31_32;
+    const nlohmann::json b = sim::emulate(req).summary;
+    for (std::size_t j = 0; j < 2; ++j) {
+      const double pa = a["peak_abs_disp_m"][j].get<double>(), pb = b["peak_abs_disp_m"][j].get<double>();
+      CHECK_TRUE(std::abs(pa - pb) <= 1e-3 * pa);
+    }
+    CHECK_EQUAL(a["tripped"].get<bool>(), b["tripped"].get<bool>());
+    CHECK_TRUE(a["trip_reason"] == b["trip_reason"]);
+    CHECK_TRUE(a["trip_time_s"] == b["trip_time_s"]);
+    CHECK_EQUAL(tau > 0.005, a["tripped"].get<bool>());
+  }
+}
