@@ -9,6 +9,7 @@ set(RTHS_FIRMWARE_SOURCES
   src/protocol/messages.cpp
   src/protocol/sequence_tracker.cpp
   src/q_format_check.cpp
+  src/controller_check.cpp
 )
 add_library(rths_firmware STATIC ${RTHS_FIRMWARE_SOURCES})
 configure_file(include/rths/version.hpp.in ${CMAKE_BINARY_DIR}/generated/rths/version.hpp @ONLY)
@@ -24,3 +25,8 @@ target_include_directories(rths_firmware_freestanding_check PRIVATE
 target_link_libraries(rths_firmware_freestanding_check PRIVATE Eigen3::Eigen rths_warnings)
 target_compile_options(rths_firmware_freestanding_check PRIVATE -fno-exceptions -fno-rtti)
 target_compile_definitions(rths_firmware_freestanding_check PRIVATE EIGEN_NO_MALLOC)
+
+if(RTHS_BUILD_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
+  add_executable(rths-bench-tick bench/bench_tick.cpp)
+  target_link_libraries(rths-bench-tick PRIVATE rths_firmware rths_warnings)
+endif()

@@ -1,0 +1,36 @@
+// Instantiates the controller as the firmware targets use it, so that every build compiles the
+// header-only control code with the firmware flags (no exceptions, no RTTI, EIGEN_NO_MALLOC) in
+// the rths_firmware_freestanding_check object library, for float and for Q31.32 fixed point.
+
+#include "rths/control/controller.hpp"
+#include "rths/control/ground_motion_buffer.hpp"
+#include "rths/fixed/q_format_eigen.hpp"
+
+namespace rths::control::detail {
+
+// Namespace-scope storage (not function-local statics, which would need __cxa_guard_* on bare
+// metal): a controller lives for the whole program and is configured once.
+template <typename Scalar>
+Controller<2, 1, Scalar> controller;
+GroundMotionBuffer<64> record;
+
+template <typename Scalar>
+double run_for_build_check(const model::Story* stories, std::size_t count) {
+  Controller<2, 1, Scalar>& ctl = controller<Scalar>;
+  const double samples[4] = {0.0, 0.1, -0.1, 0.0};
+  if (!record.load(samples, 4, 0.01)) return -1.0;
+  ControllerConfig cfg;
+  cfg.interlock = false;
+  cfg.compensation = CompensationMode::adaptive;
+  if (ctl.configure(stories, count, 1.0 / 2048, 4.0, cfg) != ConfigureStatus::ok) return -1.0;
+  if (ctl.arm(nullptr) != ArmStatus::ok || !ctl.start()) return -1.0;
+  TickInput<1> in;
+  in.ground_accel_mps2 = record.at(0.015);
+  return ctl.tick(in).command_m(0);
+}
+
+double instantiate_controller_for_build_check(const model::Story* stories, std::size_t count) {
+  return run_for_build_check<float>(stories, count) + run_for_build_check<fixed::Q31_32>(stories, count);
+}
+
+}  // namespace rths::control::detail
