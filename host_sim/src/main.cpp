@@ -140,26 +140,25 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
+int report(const std::exception& e, int code) {
+  std::cerr << "rths-sim: " << (code == 1 ? "error: " : "") << e.what() << "\n";
+  return code;
+}
+
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const analysis::ModelFileError& e) {
-    std::cerr << "rths-sim: " << e.what() << "\n";
-    return 2;
+    return report(e, 2);
   } catch (const sim::ExcitationError& e) {
-    std::cerr << "rths-sim: " << e.what() << "\n";
-    return 2;
+    return report(e, 2);
   } catch (const analysis::LimitFileError& e) {
-    std::cerr << "rths-sim: " << e.what() << "\n";
-    return 2;
+    return report(e, 2);
   } catch (const BadInput& e) {
-    std::cerr << "rths-sim: " << e.what() << "\n";
-    return 2;
+    return report(e, 2);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "rths-sim: " << e.what() << "\n";
-    return 2;
+    return report(e, 2);
   } catch (const std::exception& e) {
-    std::cerr << "rths-sim: error: " << e.what() << "\n";
-    return 1;
+    return report(e, 1);
   }
 }
