@@ -11,8 +11,9 @@ target_compile_definitions(rths_unit_tests PRIVATE
   RTHS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RTHS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   RTHS_GENERATED_INCLUDE_DIR="${CMAKE_BINARY_DIR}/generated"
-  RTHS_ANALYZE_EXE="$<TARGET_FILE:rths-analyze>")
-add_dependencies(rths_unit_tests rths-analyze)
+  RTHS_ANALYZE_EXE="$<TARGET_FILE:rths-analyze>"
+  RTHS_SIM_EXE="$<TARGET_FILE:rths-sim>")
+add_dependencies(rths_unit_tests rths-analyze rths-sim)
 
 # Register one ctest test per TEST_GROUP found in the sources.
 set(_groups "")
