@@ -22,6 +22,7 @@ option(RTHS_BUILD_BENCHMARKS "Build the benchmark harnesses" ON)
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
 
+add_subdirectory(hal)
 add_subdirectory(firmware)
 add_subdirectory(analysis_tool)
 add_subdirectory(host_sim)

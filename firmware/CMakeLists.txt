@@ -14,7 +14,7 @@ set(RTHS_FIRMWARE_SOURCES
 add_library(rths_firmware STATIC ${RTHS_FIRMWARE_SOURCES})
 configure_file(include/rths/version.hpp.in ${CMAKE_BINARY_DIR}/generated/rths/version.hpp @ONLY)
 target_include_directories(rths_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(rths_firmware PUBLIC Eigen3::Eigen PRIVATE rths_warnings)
+target_link_libraries(rths_firmware PUBLIC Eigen3::Eigen rths_hal PRIVATE rths_warnings)
 
 # The same sources compiled as the firmware targets compile them: no exceptions, no RTTI, Eigen
 # forbidden to allocate. Part of every build, so host work cannot slip in something that would
@@ -22,7 +22,7 @@ target_link_libraries(rths_firmware PUBLIC Eigen3::Eigen PRIVATE rths_warnings)
 add_library(rths_firmware_freestanding_check OBJECT ${RTHS_FIRMWARE_SOURCES})
 target_include_directories(rths_firmware_freestanding_check PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(rths_firmware_freestanding_check PRIVATE Eigen3::Eigen rths_warnings)
+target_link_libraries(rths_firmware_freestanding_check PRIVATE Eigen3::Eigen rths_hal rths_warnings)
 target_compile_options(rths_firmware_freestanding_check PRIVATE -fno-exceptions -fno-rtti)
 target_compile_definitions(rths_firmware_freestanding_check PRIVATE EIGEN_NO_MALLOC)
 

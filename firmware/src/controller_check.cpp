@@ -3,8 +3,10 @@
 // the rths_firmware_freestanding_check object library, for float and for Q31.32 fixed point.
 
 #include "rths/control/controller.hpp"
+#include "rths/control/controller_node.hpp"
 #include "rths/control/ground_motion_buffer.hpp"
 #include "rths/fixed/q_format_eigen.hpp"
+#include "rths/hal/loopback_can.hpp"
 
 namespace rths::control::detail {
 
@@ -29,8 +31,12 @@ double run_for_build_check(const model::Story* stories, std::size_t count) {
   return ctl.tick(in).command_m(0);
 }
 
+hal::LoopbackCan<8> bus;
+ControllerNode<2, 1, float> node(bus.controller_side(), protocol::Config{}, 1.0 / 2048);
+
 double instantiate_controller_for_build_check(const model::Story* stories, std::size_t count) {
-  return run_for_build_check<float>(stories, count) + run_for_build_check<fixed::Q31_32>(stories, count);
+  return run_for_build_check<float>(stories, count) + run_for_build_check<fixed::Q31_32>(stories, count) +
+         node.tick(0.0, 0.0).command_m(0);
 }
 
 }  // namespace rths::control::detail

@@ -50,8 +50,9 @@ enum class TripReason : std::uint8_t {
   numerical = 9,            // non-finite or diverging numerical substructure
   command_saturated = 10,   // a command had to be clipped to the field range
   internal = 11,            // watchdog, overrun, assertion
+  energy_injection = 12,    // the interface kept injecting energy (docs/safety.md)
 };
-inline constexpr std::uint8_t kMaxTripReason = 11;
+inline constexpr std::uint8_t kMaxTripReason = 12;
 
 // Actuator node fault bits (NodeStatus::faults).
 namespace node_fault {

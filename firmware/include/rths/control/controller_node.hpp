@@ -1,0 +1,138 @@
+#pragma once
+// The controller on the bus: one tick through a HAL CAN port with the rths protocol.
+//
+//   tick():  drain the receive queue (keep the newest valid feedback frame, count the rest),
+//            check its sequence counter, tick the Controller with it (fresh only if a valid new
+//            frame arrived), encode and send the command frame, and at 10 Hz the heartbeat and
+//            at 20 Hz the status frame.
+// Multiplexed layouts (classic, 2-3 actuators) carry some displacements only every few ticks:
+// the last value received for each actuator is kept. A frame that fails to decode (bad CRC,
+// wrong length, wrong multiplexor ...) is counted and ignored; the controller's stale-feedback
+// watchdog reacts when no valid frame has arrived for stale_feedback_ticks.
+// No heap; Cost: O(frames received + R) per tick plus the controller's tick.
+
+#include <cstdint>
+
+#include "rths/control/controller.hpp"
+#include "rths/hal/can_port.hpp"
+#include "rths/protocol/messages.hpp"
+#include "rths/protocol/sequence_tracker.hpp"
+
+namespace rths::control {
+
+inline protocol::TripReason to_protocol(TripReason r) {
+  switch (r) {
+    case TripReason::none: return protocol::TripReason::none;
+    case TripReason::delay_limit: return protocol::TripReason::delay_limit;
+    case TripReason::energy_injection: return protocol::TripReason::energy_injection;
+    case TripReason::stroke_limit: return protocol::TripReason::stroke_limit;
+    case TripReason::force_limit: return protocol::TripReason::force_limit;
+    case TripReason::not_finite: return protocol::TripReason::numerical;
+    case TripReason::stale_feedback: return protocol::TripReason::feedback_stale;
+    case TripReason::deadline_overrun: return protocol::TripReason::internal;
+    case TripReason::operator_stop: return protocol::TripReason::operator_stop;
+  }
+  return protocol::TripReason::internal;
+}
+
+inline protocol::ControllerState to_protocol(State s) { return static_cast<protocol::ControllerState>(static_cast<std::uint8_t>(s)); }
+
+struct NodeCounters {
+  protocol::DecodeCounts feedback_decode{};
+  std::uint32_t foreign_frames = 0;      // other identifiers on the bus (ignored)
+  std::uint32_t superseded_feedback = 0; // valid frames replaced by a newer one in the same tick
+  std::uint32_t send_failures = 0;       // command / heartbeat / status frames the port refused
+  std::uint32_t command_clipped = 0;     // commands saturated to the field range
+};
+
+template <int N, int R, typename Scalar, int HistoryCapacity = 256>
+class ControllerNode {
+ public:
+  using Ctl = Controller<N, R, Scalar, HistoryCapacity>;
+
+  // Preconditions: config.actuator_count == R and protocol::is_valid(config); `port` outlives this.
+  ControllerNode(hal::CanPort& port, const protocol::Config& config, double dt_s)
+      : port_(port), cfg_(config), dt_(dt_s) {}
+  ControllerNode(const ControllerNode&) = delete;
+  ControllerNode& operator=(const ControllerNode&) = delete;
+
+  Ctl& controller() { return ctl_; }
+  const NodeCounters& counters() const { return counters_; }
+  const protocol::SequenceCounts& feedback_sequence() const { return sequence_.counts(); }
+
+  TickOutput<R> tick(double ground_accel_mps2, double last_tick_duration_s) {
+    bool fresh = false;
+    hal::ReceivedFrame rx;
+    while (port_.receive(rx) == hal::CanStatus::ok) {
+      if (rx.frame.id != protocol::feedback_id(cfg_)) {
+        ++counters_.foreign_frames;  // heartbeats, node status: for the log and the operator
+        continue;
+      }
+      protocol::Feedback fb;
+      const protocol::DecodeResult d = protocol::decode_feedback(rx.frame, cfg_, fb);
+      counters_.feedback_decode.count(d);
+      if (d != protocol::DecodeResult::ok) continue;
+      sequence_.update(fb.counter);
+      if (fresh) ++counters_.superseded_feedback;
+      fresh = true;
+      for (int j = 0; j < R; ++j) {
+        input_.measured_force_N(j) = fb.force_n[static_cast<std::size_t>(j)];
+        if (fb.displacement_mask & (1u << j)) input_.measured_displacement_m(j) = fb.displacement_m[static_cast<std::size_t>(j)];
+      }
+    }
+    input_.feedback_fresh = fresh;
+    input_.ground_accel_mps2 = ground_accel_mps2;
+    input_.last_tick_duration_s = last_tick_duration_s;
+    const TickOutput<R> out = ctl_.tick(input_);
+
+    protocol::Command cmd;
+    cmd.counter = counter_;
+    cmd.controller_state = to_protocol(out.state);
+    for (int j = 0; j < R; ++j) cmd.displacement_m[static_cast<std::size_t>(j)] = out.command_m(j);
+    send(protocol::encode_command(cmd, cfg_, frame_));
+    counter_ = static_cast<std::uint8_t>((counter_ + 1) % protocol::SequenceTracker::kModulus);
+
+    ++ticks_;
+    if (ticks_ % every(0.1) == 0) {
+      protocol::Heartbeat hb;
+      hb.counter = heartbeat_counter_++ % protocol::SequenceTracker::kModulus;
+      hb.state = static_cast<std::uint8_t>(to_protocol(out.state));
+      send(protocol::encode_heartbeat(hb, cfg_.id_offset, frame_));
+    }
+    if (ticks_ % every(0.05) == 0) {
+      protocol::ControllerStatus st;
+      st.counter = status_counter_++ % protocol::SequenceTracker::kModulus;
+      st.state = to_protocol(out.state);
+      st.trip_reason = to_protocol(out.trip_reason);
+      send(protocol::encode_controller_status(st, cfg_.id_offset, frame_));
+    }
+    return out;
+  }
+
+ private:
+  long every(double period_s) const {
+    const long n = static_cast<long>(period_s / dt_ + 0.5);
+    return n < 1 ? 1 : n;
+  }
+  void send(protocol::EncodeResult e) {
+    if (e == protocol::EncodeResult::clipped) ++counters_.command_clipped;
+    if (e != protocol::EncodeResult::ok && e != protocol::EncodeResult::clipped) {
+      ++counters_.send_failures;
+      return;
+    }
+    if (port_.send(frame_) != hal::CanStatus::ok) ++counters_.send_failures;
+  }
+
+  hal::CanPort& port_;
+  protocol::Config cfg_;
+  double dt_;
+  Ctl ctl_;
+  TickInput<R> input_{};
+  protocol::CanFrame frame_{};
+  protocol::SequenceTracker sequence_;
+  NodeCounters counters_{};
+  std::uint8_t counter_ = 0, heartbeat_counter_ = 0, status_counter_ = 0;
+  long ticks_ = 0;
+};
+
+}  // namespace rths::control
