@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <vector>
+#include <array>
 
 #include "rths/control/controller.hpp"
 #include "rths/fixed/q_format_eigen.hpp"
@@ -16,17 +16,19 @@ namespace {
 
 using namespace rths;
 
-std::vector<model::Story> uniform(int numerical) {
-  std::vector<model::Story> s;
+// N numerical stories under one physical story: a uniform frame, fixed size like the firmware's.
+template <int N>
+std::array<model::Story, N + 1> uniform() {
+  std::array<model::Story, N + 1> s{};
   const double m = 1000.0, k = m * std::pow(2 * M_PI * 5.0, 2), c = 2 * 0.05 * std::sqrt(k * m);
-  for (int i = 0; i < numerical; ++i) s.push_back({m, k, c, model::Substructure::numerical, model::Substructure::numerical});
-  s.push_back({m, k, c, model::Substructure::physical, model::Substructure::physical});
+  for (int i = 0; i < N; ++i) s[static_cast<std::size_t>(i)] = {m, k, c, model::Substructure::numerical, model::Substructure::numerical};
+  s[N] = {m, k, c, model::Substructure::physical, model::Substructure::physical};
   return s;
 }
 
 template <int N, typename Scalar>
 double ns_per_tick(long ticks, const char* name) {
-  const auto stories = uniform(N);
+  const auto stories = uniform<N>();
   static control::Controller<N, 1, Scalar> ctl;  // static: large histories stay off the stack
   control::ControllerConfig cfg;
   cfg.interlock = false;  // no limit needed; the monitors' arithmetic is the same either way

@@ -117,7 +117,6 @@ class Controller {
     mass_ = p.mass;
     stiffness_ = p.stiffness;
     damping_ = p.damping;
-    command_rows_ = p.command_rows;
     for (int j = 0; j < R; ++j) interface_sign_(j) = p.command_rows.row(j).dot(p.force_input.col(j)) < 0.0 ? -1.0 : 1.0;
     for (int i = 0; i < R; ++i) {
       DelayEstimatorConfig a = cfg.actuator_estimator, r = cfg.residual_estimator;
@@ -373,7 +372,6 @@ class Controller {
   limit::LimitArtifact limit_{};
   bool has_limit_ = false;
   Eigen::Matrix<double, N, N> mass_, stiffness_, damping_;
-  Eigen::Matrix<double, R, N> command_rows_;
   VecR interface_sign_ = VecR::Ones();
   limit::ArmCheck last_arm_check_ = limit::ArmCheck::ok;
   BuildResult build_result_ = BuildResult::ok;
