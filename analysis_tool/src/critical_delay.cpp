@@ -8,8 +8,9 @@
 namespace rths::analysis {
 namespace {
 
+// T(sigma, tau) = P + h U R and its derivative in sigma, for Newton on det T.
 struct TMatrices {
-  Eigen::MatrixXcd T, dT_dsigma, dT_dtau;
+  Eigen::MatrixXcd T, dT_dsigma;
 };
 
 TMatrices characteristic(const LoopModel& L, const DelayModel& d, cd sigma, double tau) {
@@ -21,7 +22,6 @@ TMatrices characteristic(const LoopModel& L, const DelayModel& d, cd sigma, doub
   t.T = eval_P(L, sigma) + h.h * UR;
   t.dT_dsigma = L.P1.cast<cd>() + (2.0 * sigma) * L.P2.cast<cd>() + h.dh_dsigma * UR +
                 h.h * (U * L.R1.cast<cd>());
-  t.dT_dtau = h.dh_dtau * UR;
   return t;
 }
 
