@@ -5,6 +5,7 @@
 #include "rths/control/controller.hpp"
 #include "rths/control/controller_node.hpp"
 #include "rths/control/ground_motion_buffer.hpp"
+#include "rths/control/ground_source.hpp"
 #include "rths/fixed/q_format_eigen.hpp"
 #include "rths/hal/loopback_can.hpp"
 
@@ -33,10 +34,13 @@ double run_for_build_check(const model::Story* stories, std::size_t count) {
 
 hal::LoopbackCan<8> bus;
 ControllerNode<2, 1, float> node(bus.controller_side(), protocol::Config{}, 1.0 / 2048);
+PreloadedGround<64> preloaded(record);
+StreamedGroundMotion<16> ring;
+StreamedGround<16> streamed(ring);
 
 double instantiate_controller_for_build_check(const model::Story* stories, std::size_t count) {
   return run_for_build_check<float>(stories, count) + run_for_build_check<fixed::Q31_32>(stories, count) +
-         node.tick(0.0, 0.0).command_m(0);
+         node.tick(0.0, 0.0).command_m(0) + node.tick(preloaded, 0.0).command_m(0) + node.tick(streamed, 0.0).command_m(0);
 }
 
 }  // namespace rths::control::detail

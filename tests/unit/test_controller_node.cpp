@@ -6,6 +6,7 @@
 
 #include "limit_command.hpp"
 #include "rths/control/controller_node.hpp"
+#include "rths/control/ground_source.hpp"
 #include "rths/hal/loopback_can.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -95,6 +96,15 @@ struct Rig {
     delete node;
     delete actuator;
   }
+  // Ticks the node with a ground source; the specimen feels ag(t) (the same function of time).
+  template <typename AccelOfTime>
+  void run_with(control::GroundSource& ground, int ticks, AccelOfTime ag) {
+    for (int i = 0; i < ticks; ++i) {
+      const double a = ag(node->controller().time_s());
+      node->tick(ground, 0.0);
+      actuator->step(a);
+    }
+  }
   void run(int ticks) {
     for (int i = 0; i < ticks; ++i) {
       const double ag = 0.5 * std::sin(2 * M_PI * 2.0 * node->controller().time_s());
@@ -157,4 +167,67 @@ TEST(ControllerNode, SilenceTripsAndTheStatusFrameSaysWhy) {
   rig->run(200);  // a status frame goes out every 0.05 s
   CHECK_TRUE(rig->actuator->last_status.state == protocol::ControllerState::tripped);
   CHECK_TRUE(rig->actuator->last_status.trip_reason == protocol::TripReason::feedback_stale);
+}
+
+namespace {
+// A 1 s record at 100 Hz: 0.5 sin(2 pi 2 t) m/s^2.
+control::GroundMotionBuffer<128> g_record;
+bool load_record() {
+  double samples[101];
+  for (int i = 0; i <= 100; ++i) samples[i] = 0.5 * std::sin(2 * M_PI * 2.0 * 0.01 * i);
+  return g_record.load(samples, 101, 0.01);
+}
+}  // namespace
+
+TEST(ControllerNode, PreloadedRecordDrivesTheRunAndEndsIt) {
+  CHECK_TRUE(load_record());
+  control::PreloadedGround<128> ground(g_record);
+  Rig reference;  // the same run with the caller passing record.at(t) every tick
+  std::vector<double> got, want;
+  for (int k = 0; k < 2048; ++k) {
+    const double t = rig->node->controller().time_s();
+    DOUBLES_EQUAL(k * kDt, t, 1e-12);
+    got.push_back(rig->node->tick(ground, 0.0).command_m(0));
+    rig->actuator->step(g_record.at(t));
+    want.push_back(reference.node->tick(g_record.at(t), 0.0).command_m(0));
+    reference.actuator->step(g_record.at(t));
+    CHECK_TRUE(rig->node->controller().state() == control::State::running);
+  }
+  for (std::size_t i = 0; i < got.size(); ++i) DOUBLES_EQUAL(want[i], got[i], 0.0);
+  CHECK_TRUE(std::abs(got.back()) > 1e-4);  // the record really moved the structure
+  // t = 1 s is the record's last sample: the run is complete, and the command ramps home.
+  rig->node->tick(ground, 0.0);
+  CHECK_TRUE(rig->node->controller().state() == control::State::completed);
+  STRCMP_EQUAL("none", control::to_string(rig->node->controller().trip_reason()));
+}
+
+TEST(ControllerNode, StreamedGroundUnderrunsTripAndTheStatusFrameSaysWhy) {
+  static control::StreamedGroundMotion<64> ring;
+  ring.clear();
+  control::StreamedGround<64> ground(ring);
+  for (int i = 0; i < 40; ++i) CHECK_TRUE(ring.push(0.01 * i));
+  rig->run_with(ground, 40, [](double t) { return 0.01 * std::lround(t / kDt); });
+  LONGS_EQUAL(0, ring.underruns());
+  // The host falls behind: three ticks without a sample are held, the fourth trips.
+  rig->run_with(ground, 3, [](double) { return 0.39; });
+  CHECK_TRUE(rig->node->controller().state() == control::State::running);
+  rig->run_with(ground, 1, [](double) { return 0.39; });
+  CHECK_TRUE(rig->node->controller().state() == control::State::tripped);
+  STRCMP_EQUAL("ground_motion_underrun", control::to_string(rig->node->controller().trip_reason()));
+  LONGS_EQUAL(4, ring.underruns());
+  rig->run(200);  // a status frame goes out every 0.05 s
+  CHECK_TRUE(rig->actuator->last_status.trip_reason == protocol::TripReason::ground_motion);
+}
+
+TEST(ControllerNode, StreamedGroundClosedByTheHostCompletesTheRun) {
+  static control::StreamedGroundMotion<64> ring;
+  ring.clear();
+  control::StreamedGround<64> ground(ring);
+  for (int i = 0; i < 30; ++i) CHECK_TRUE(ring.push(0.2));
+  ground.close();
+  rig->run_with(ground, 30, [](double) { return 0.2; });
+  CHECK_TRUE(rig->node->controller().state() == control::State::running);
+  rig->run_with(ground, 1, [](double) { return 0.0; });
+  CHECK_TRUE(rig->node->controller().state() == control::State::completed);
+  LONGS_EQUAL(0, ring.underruns());
 }

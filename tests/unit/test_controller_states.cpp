@@ -212,6 +212,47 @@ TEST(ControllerStates, StaleFeedbackTrips) {
   expect_smooth_ramp(*f, out.command_m(0));
 }
 
+TEST(ControllerStates, ConfigureRefusesEveryBadSettingAndChangesNothing) {
+  f->configure();
+  const std::uint32_t before = f->ctl.transitions();
+  std::vector<std::pair<const char*, void (*)(ControllerConfig&)>> bad = {
+      {"polynomial_order -1", [](ControllerConfig& c) { c.polynomial_order = -1; }},
+      {"polynomial_order 4", [](ControllerConfig& c) { c.polynomial_order = 4; }},
+      {"ramp_time_s NaN", [](ControllerConfig& c) { c.ramp_time_s = NAN; }},
+      {"stroke_limit_m 0", [](ControllerConfig& c) { c.stroke_limit_m = 0.0; }},
+      {"force_limit_N -1", [](ControllerConfig& c) { c.force_limit_N = -1.0; }},
+      {"stale_feedback_ticks 0", [](ControllerConfig& c) { c.stale_feedback_ticks = 0; }},
+      {"ground_underrun_ticks 0", [](ControllerConfig& c) { c.ground_underrun_ticks = 0; }},
+      {"energy_confirm_windows 0", [](ControllerConfig& c) { c.energy_confirm_windows = 0; }},
+  };
+  for (const auto& [what, edit] : bad) {
+    ControllerConfig c = f->cfg;
+    edit(c);
+    CHECK_TEXT(f->ctl.configure(f->stories.data(), f->stories.size(), kDt, 4.0, c) == ConfigureStatus::bad_config, what);
+  }
+  LONGS_EQUAL(before, f->ctl.transitions());
+  CHECK_TRUE(f->ctl.state() == State::idle);
+}
+
+TEST(ControllerStates, GroundUnderrunsTripAfterTheConfiguredCount) {
+  f->arm_and_start();
+  f->run(100);
+  for (int i = 0; i < f->cfg.ground_underrun_ticks - 1; ++i) {
+    TickInput<1> in = f->plant.feedback(0.0);
+    in.ground_fresh = false;
+    f->plant.apply(f->ctl.tick(in).command_m(0), 0.0);
+  }
+  CHECK_TRUE(f->ctl.state() == State::running);
+  f->run(1);  // a fresh sample clears the count
+  for (int i = 0; i < f->cfg.ground_underrun_ticks; ++i) {
+    TickInput<1> in = f->plant.feedback(0.0);
+    in.ground_fresh = false;
+    f->plant.apply(f->ctl.tick(in).command_m(0), 0.0);
+  }
+  CHECK_TRUE(f->ctl.state() == State::tripped);
+  CHECK_TRUE(f->ctl.trip_reason() == TripReason::ground_motion_underrun);
+}
+
 TEST(ControllerStates, NotFiniteForceTrips) {
   f->arm_and_start();
   f->run(100);

@@ -49,6 +49,7 @@ struct ControllerConfig {
   double stroke_limit_m = 0.1;         // |command| and |measured displacement|
   double force_limit_N = 1e4;          // |measured force|
   int stale_feedback_ticks = 8;        // consecutive ticks without fresh feedback -> trip
+  int ground_underrun_ticks = 4;       // consecutive ticks without a new ground sample -> trip
   double deadline_s = 0.0;             // tick budget; 0: not monitored
   double ramp_time_s = 0.5;
   double safe_position_m = 0.0;
@@ -62,6 +63,7 @@ struct TickInput {
   Eigen::Matrix<double, R, 1> measured_force_N = Eigen::Matrix<double, R, 1>::Zero();
   bool feedback_fresh = true;   // a new, valid feedback frame arrived since the last tick
   double ground_accel_mps2 = 0.0;
+  bool ground_fresh = true;     // false: the ground stream ran dry and ground_accel_mps2 is held
   double last_tick_duration_s = 0.0;  // measured by the HAL; checked against deadline_s
 };
 
@@ -103,6 +105,7 @@ class Controller {
     if (state_ == State::running) return ConfigureStatus::running;
     if (cfg.polynomial_order < 0 || cfg.polynomial_order > kMaxExtrapolationOrder || !(cfg.ramp_time_s >= 0.0) ||
         !(cfg.stroke_limit_m > 0.0) || !(cfg.force_limit_N > 0.0) || cfg.stale_feedback_ticks < 1 ||
+        cfg.ground_underrun_ticks < 1 ||
         cfg.energy_confirm_windows < 1 || cfg.energy_confirm_windows >= kEnergyHistory)
       return ConfigureStatus::bad_config;
     SubstructureParams<N, R> p;
@@ -159,6 +162,7 @@ class Controller {
       residual_est_[static_cast<std::size_t>(i)].reset();
     }
     stale_ = 0;
+    ground_underruns_ = 0;
     delay_ticks_ = 0;
     energy_injected_J_ = energy_dissipated_J_ = 0.0;
     window_start_injected_J_ = window_start_dissipated_J_ = 0.0;
@@ -281,6 +285,11 @@ class Controller {
     } else if (++stale_ >= cfg_.stale_feedback_ticks) {
       return trip(TripReason::stale_feedback);
     }
+    if (in.ground_fresh) {
+      ground_underruns_ = 0;
+    } else if (++ground_underruns_ >= cfg_.ground_underrun_ticks) {
+      return trip(TripReason::ground_motion_underrun);
+    }
     const VecR& x = feedback_.measured_displacement_m;
     const VecR& f = feedback_.measured_force_N;
     if (!x.allFinite() || !f.allFinite() || !std::isfinite(in.ground_accel_mps2)) return trip(TripReason::not_finite);
@@ -384,6 +393,7 @@ class Controller {
   long ticks_ = 0;
   TickInput<R> feedback_{};
   int stale_ = 0;
+  int ground_underruns_ = 0;
   VecR last_target_ = VecR::Zero(), last_command_ = VecR::Zero(), ramp_from_ = VecR::Zero();
   VecR prev_measured_ = VecR::Zero(), prev_target_ = VecR::Zero();
   double ramp_elapsed_s_ = 1e9;

@@ -1,7 +1,10 @@
 #pragma once
 // The controller on the bus: one tick through a HAL CAN port with the rths protocol.
 //
-//   tick():  drain the receive queue (keep the newest valid feedback frame, count the rest),
+//   tick(ground, ...): while RUNNING, ends the run (Controller::finish()) once the ground source's
+//            record has ended, and otherwise takes its next sample; then the steps below.
+//   tick(ag, ...): the same with the ground acceleration given by the caller (no record end).
+//   Both:    drain the receive queue (keep the newest valid feedback frame, count the rest),
 //            check its sequence counter, tick the Controller with it (fresh only if a valid new
 //            frame arrived), encode and send the command frame, and at 10 Hz the heartbeat and
 //            at 20 Hz the status frame.
@@ -14,6 +17,7 @@
 #include <cstdint>
 
 #include "rths/control/controller.hpp"
+#include "rths/control/ground_source.hpp"
 #include "rths/hal/can_port.hpp"
 #include "rths/protocol/messages.hpp"
 #include "rths/protocol/sequence_tracker.hpp"
@@ -31,6 +35,7 @@ inline protocol::TripReason to_protocol(TripReason r) {
     case TripReason::stale_feedback: return protocol::TripReason::feedback_stale;
     case TripReason::deadline_overrun: return protocol::TripReason::internal;
     case TripReason::operator_stop: return protocol::TripReason::operator_stop;
+    case TripReason::ground_motion_underrun: return protocol::TripReason::ground_motion;
   }
   return protocol::TripReason::internal;
 }
@@ -60,7 +65,26 @@ class ControllerNode {
   const NodeCounters& counters() const { return counters_; }
   const protocol::SequenceCounts& feedback_sequence() const { return sequence_.counts(); }
 
+  // Precondition: `ground` is the same source for the whole run (it is read in tick order).
+  TickOutput<R> tick(GroundSource& ground, double last_tick_duration_s) {
+    GroundSample g{0.0, true};
+    if (ctl_.state() == State::running) {
+      const double t = ctl_.time_s();  // run time of the step this tick computes
+      if (ground.ended(t)) {
+        ctl_.finish();
+      } else {
+        g = ground.next(t);
+      }
+    }
+    return step(g, last_tick_duration_s);
+  }
+
   TickOutput<R> tick(double ground_accel_mps2, double last_tick_duration_s) {
+    return step(GroundSample{ground_accel_mps2, true}, last_tick_duration_s);
+  }
+
+ private:
+  TickOutput<R> step(const GroundSample& ground, double last_tick_duration_s) {
     bool fresh = false;
     hal::ReceivedFrame rx;
     while (port_.receive(rx) == hal::CanStatus::ok) {
@@ -81,7 +105,8 @@ class ControllerNode {
       }
     }
     input_.feedback_fresh = fresh;
-    input_.ground_accel_mps2 = ground_accel_mps2;
+    input_.ground_accel_mps2 = ground.accel_mps2;
+    input_.ground_fresh = ground.fresh;
     input_.last_tick_duration_s = last_tick_duration_s;
     const TickOutput<R> out = ctl_.tick(input_);
 
@@ -109,7 +134,6 @@ class ControllerNode {
     return out;
   }
 
- private:
   long every(double period_s) const {
     const long n = static_cast<long>(period_s / dt_ + 0.5);
     return n < 1 ? 1 : n;

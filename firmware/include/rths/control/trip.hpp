@@ -18,6 +18,7 @@ enum class TripReason : std::uint8_t {
   stale_feedback,   // no fresh feedback frame for too many ticks
   deadline_overrun, // a tick took longer than its budget
   operator_stop,    // stop() while running
+  ground_motion_underrun,  // the streamed ground motion ran dry for too many ticks
 };
 
 inline const char* to_string(State s) {
@@ -42,6 +43,7 @@ inline const char* to_string(TripReason r) {
     case TripReason::stale_feedback: return "stale_feedback";
     case TripReason::deadline_overrun: return "deadline_overrun";
     case TripReason::operator_stop: return "operator_stop";
+    case TripReason::ground_motion_underrun: return "ground_motion_underrun";
   }
   return "?";
 }

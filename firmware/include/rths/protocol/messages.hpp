@@ -51,8 +51,9 @@ enum class TripReason : std::uint8_t {
   command_saturated = 10,   // a command had to be clipped to the field range
   internal = 11,            // watchdog, overrun, assertion
   energy_injection = 12,    // the interface kept injecting energy (docs/safety.md)
+  ground_motion = 13,       // the streamed ground motion ran dry (underruns)
 };
-inline constexpr std::uint8_t kMaxTripReason = 12;
+inline constexpr std::uint8_t kMaxTripReason = 13;
 
 // Actuator node fault bits (NodeStatus::faults).
 namespace node_fault {
