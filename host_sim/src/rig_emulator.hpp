@@ -17,6 +17,7 @@
 #include "rths/control/controller.hpp"
 #include "rths/limit/limit_artifact.hpp"
 #include "rths/model/story.hpp"
+#include "servo_actuator.hpp"
 
 namespace rths::sim {
 
@@ -25,8 +26,7 @@ enum class ControllerScalar { float64, float32, fixed_q31_32 };
 struct RigOptions {
   double dt_s = 1.0 / 2048.0;
   double lambda = 4.0;
-  double actuator_delay_s = 0.0;
-  double actuator_time_constant_s = 0.0;  // first-order actuator dynamics; 0: pure delay
+  ActuatorModel actuator{};               // delay and dynamics (servo_actuator.hpp)
   int substeps = 16;                      // RK4 steps of the specimen per control tick
   double duration_s = 10.0;               // then finish() and the ramp
   control::ControllerConfig controller{};

@@ -1,0 +1,117 @@
+#include "servo_actuator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rths::sim {
+
+std::string validate(const ActuatorModel& m) {
+  auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!finite_nonneg(m.delay_s)) return "actuator delay_s must be finite and >= 0";
+  if (!finite_nonneg(m.jitter_s)) return "actuator jitter_s must be finite and >= 0";
+  if (!std::isfinite(m.ramp_start_s) || !std::isfinite(m.ramp_end_s) || !finite_nonneg(m.ramp_end_delay_s))
+    return "actuator delay ramp: times must be finite and the end delay >= 0";
+  if (m.ramp_end_s > m.ramp_start_s && (m.ramp_end_delay_s - m.delay_s) / (m.ramp_end_s - m.ramp_start_s) >= 1.0)
+    return "actuator delay ramp: the delay may not grow faster than 1 s/s (time would run backwards)";
+  if (m.dynamics != ActuatorDynamics::none && !(std::isfinite(m.time_constant_s) && m.time_constant_s > 0.0))
+    return "actuator time_constant_s must be > 0 with first- or third-order dynamics";
+  if (m.dynamics == ActuatorDynamics::third_order) {
+    if (!(std::isfinite(m.natural_frequency_hz) && m.natural_frequency_hz > 0.0))
+      return "actuator natural_frequency_hz must be > 0 with third-order dynamics";
+    if (!(std::isfinite(m.damping_ratio) && m.damping_ratio > 0.0)) return "actuator damping_ratio must be > 0";
+  }
+  return {};
+}
+
+ServoActuator::ServoActuator(int count, double dt_s, const ActuatorModel& model)
+    : n_(count), dt_(dt_s), model_(model), rng_(model.seed),
+      y_(Eigen::VectorXd::Zero(count)), v_(Eigen::VectorXd::Zero(count)), dy_(Eigen::VectorXd::Zero(count)) {
+  points_.push_back({0.0, Eigen::VectorXd::Zero(count)});  // at rest until the first command is due
+}
+
+double ServoActuator::delay_at(double t) const {
+  const ActuatorModel& m = model_;
+  if (!(m.ramp_end_s > m.ramp_start_s) || t <= m.ramp_start_s) return m.delay_s;
+  if (t >= m.ramp_end_s) return m.ramp_end_delay_s;
+  return m.delay_s + (m.ramp_end_delay_s - m.delay_s) * (t - m.ramp_start_s) / (m.ramp_end_s - m.ramp_start_s);
+}
+
+void ServoActuator::command(double t_s, const Eigen::VectorXd& c) {
+  double due = t_s + dt_;
+  if (model_.jitter_s > 0.0) due += std::abs(jitter_(rng_)) * model_.jitter_s;
+  due = std::max(due, points_.back().t);  // jitter never reorders breakpoints
+  points_.push_back({due, c});
+}
+
+void ServoActuator::reference(double t_s, Eigen::VectorXd& r, Eigen::VectorXd& dr) const {
+  const double s = t_s - delay_at(t_s);
+  // First breakpoint later than s.
+  auto it = std::upper_bound(points_.begin(), points_.end(), s, [](double v, const Breakpoint& b) { return v < b.t; });
+  if (it == points_.begin()) {
+    r = points_.front().c, dr = Eigen::VectorXd::Zero(n_);
+    return;
+  }
+  if (it == points_.end()) {
+    r = points_.back().c, dr = Eigen::VectorXd::Zero(n_);
+    return;
+  }
+  const Breakpoint& b = *it;
+  const Breakpoint& a = *(it - 1);
+  const double span = b.t - a.t;
+  if (!(span > 0.0)) {
+    r = b.c, dr = Eigen::VectorXd::Zero(n_);
+    return;
+  }
+  dr = (b.c - a.c) / span;
+  r = a.c + (s - a.t) * dr;
+}
+
+void ServoActuator::position(double t_s, Eigen::VectorXd& u, Eigen::VectorXd& du) const {
+  switch (model_.dynamics) {
+    case ActuatorDynamics::none: reference(t_s, u, du); return;
+    case ActuatorDynamics::first_order: {
+      Eigen::VectorXd r, dr;
+      reference(t_s, r, dr);
+      u = y_;
+      du = (r - y_) / model_.time_constant_s;
+      return;
+    }
+    case ActuatorDynamics::third_order: u = y_, du = dy_; return;
+  }
+}
+
+void ServoActuator::advance(double t_s, double h) {
+  if (model_.dynamics == ActuatorDynamics::none) return;
+  Eigen::VectorXd r, dr;
+  reference(t_s + h / 2, r, dr);  // explicit midpoint in the reference
+  const double T = model_.time_constant_s;
+  if (model_.dynamics == ActuatorDynamics::first_order) {
+    y_ += h * (r - y_) / T;
+    return;
+  }
+  // Third order, RK4 on (valve v, position y, rate dy) with the reference held at the midpoint.
+  const double wn = 2.0 * M_PI * model_.natural_frequency_hz, z = model_.damping_ratio;
+  auto f = [&](const Eigen::VectorXd& v, const Eigen::VectorXd& y, const Eigen::VectorXd& dy, Eigen::VectorXd& fv,
+               Eigen::VectorXd& fy, Eigen::VectorXd& fdy) {
+    fv = (r - v) / T;
+    fy = dy;
+    fdy = wn * wn * (v - y) - 2.0 * z * wn * dy;
+  };
+  Eigen::VectorXd a1, b1, c1, a2, b2, c2, a3, b3, c3, a4, b4, c4;
+  f(v_, y_, dy_, a1, b1, c1);
+  f(v_ + h / 2 * a1, y_ + h / 2 * b1, dy_ + h / 2 * c1, a2, b2, c2);
+  f(v_ + h / 2 * a2, y_ + h / 2 * b2, dy_ + h / 2 * c2, a3, b3, c3);
+  f(v_ + h * a3, y_ + h * b3, dy_ + h * c3, a4, b4, c4);
+  v_ += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+  y_ += h / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
+  dy_ += h / 6 * (c1 + 2 * c2 + 2 * c3 + c4);
+}
+
+void ServoActuator::forget_before(double t_s) {
+  // Keep the breakpoint at or before the earliest reference time still needed, and all after it.
+  const double max_delay = std::max({model_.delay_s, model_.ramp_end_delay_s}) + 10.0 * model_.jitter_s + dt_;
+  const double keep_from = t_s - max_delay;
+  while (points_.size() > 2 && points_[1].t <= keep_from) points_.pop_front();
+}
+
+}  // namespace rths::sim

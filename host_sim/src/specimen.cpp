@@ -1,0 +1,77 @@
+#include "specimen.hpp"
+
+namespace rths::sim {
+
+using model::Substructure;
+
+Specimen::Specimen(const std::vector<model::Story>& s) : stories_(s) {
+  const int n = static_cast<int>(s.size());
+  for (int j = 1; j <= n; ++j)
+    if (s[static_cast<std::size_t>(j - 1)].floor == Substructure::physical) physical_.push_back(j);
+  for (int i = 0; i < n; ++i) {
+    const model::Story& st = s[static_cast<std::size_t>(i)];
+    const bool bottom_num = i > 0 && s[static_cast<std::size_t>(i - 1)].floor == Substructure::numerical;
+    const bool top_num = st.floor == Substructure::numerical;
+    if (st.story == Substructure::physical && (bottom_num || top_num)) interface_.push_back({i, bottom_num, top_num});
+  }
+  reset();
+}
+
+void Specimen::reset() { x_ = v_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(physical_.size())); }
+
+Eigen::VectorXd Specimen::forces(const Eigen::VectorXd& u, const Eigen::VectorXd& du) const {
+  Eigen::VectorXd X, V;
+  assemble(x_, v_, u, du, X, V);
+  Eigen::VectorXd f(static_cast<Eigen::Index>(interface_.size()));
+  for (std::size_t j = 0; j < interface_.size(); ++j) f(static_cast<Eigen::Index>(j)) = story_force(interface_[j].story, X, V);
+  return f;
+}
+
+void Specimen::step(double t, double h, const ActuatorPositions& act, const GroundAccel& ag) {
+  auto deriv = [&](double tt, const Eigen::VectorXd& x, const Eigen::VectorXd& v, Eigen::VectorXd& dx, Eigen::VectorXd& dv) {
+    Eigen::VectorXd u, du, X, V;
+    act(tt, u, du);
+    assemble(x, v, u, du, X, V);
+    dx = v;
+    dv.resize(v.size());
+    for (std::size_t p = 0; p < physical_.size(); ++p) {
+      const int floor = physical_[p];
+      // The stories below and above this floor (physical stories only touch it: validated).
+      double force = story_force(floor - 1, X, V);                                       // pulls up when it drifts
+      if (floor < static_cast<int>(stories_.size())) force -= story_force(floor, X, V);  // the one above pulls down
+      dv(static_cast<Eigen::Index>(p)) = -force / stories_[static_cast<std::size_t>(floor - 1)].mass_kg - ag(tt);
+    }
+  };
+  Eigen::VectorXd k1x, k1v, k2x, k2v, k3x, k3v, k4x, k4v;
+  deriv(t, x_, v_, k1x, k1v);
+  deriv(t + h / 2, x_ + h / 2 * k1x, v_ + h / 2 * k1v, k2x, k2v);
+  deriv(t + h / 2, x_ + h / 2 * k2x, v_ + h / 2 * k2v, k3x, k3v);
+  deriv(t + h, x_ + h * k3x, v_ + h * k3v, k4x, k4v);
+  x_ += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+  v_ += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+}
+
+// Story i's force k drift + c drift-rate (floor 0 is the ground).
+double Specimen::story_force(int i, const Eigen::VectorXd& X, const Eigen::VectorXd& V) const {
+  const model::Story& s = stories_[static_cast<std::size_t>(i)];
+  const double drift = X(i + 1) - X(i), rate = V(i + 1) - V(i);
+  return s.stiffness_N_per_m * drift + s.damping_Ns_per_m * rate;
+}
+
+// Every floor's displacement (index 0 = ground): physical floors from the state, numerical ends of
+// interface stories from the actuators (a column's drift put on its top floor).
+void Specimen::assemble(const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& u, const Eigen::VectorXd& du,
+                        Eigen::VectorXd& X, Eigen::VectorXd& V) const {
+  const Eigen::Index n = static_cast<Eigen::Index>(stories_.size()) + 1;
+  X = V = Eigen::VectorXd::Zero(n);
+  for (std::size_t p = 0; p < physical_.size(); ++p)
+    X(physical_[p]) = x(static_cast<Eigen::Index>(p)), V(physical_[p]) = v(static_cast<Eigen::Index>(p));
+  for (std::size_t j = 0; j < interface_.size(); ++j) {
+    const Interface& in = interface_[j];
+    const Eigen::Index floor = in.top_numerical ? in.story + 1 : in.story;
+    X(floor) = u(static_cast<Eigen::Index>(j));
+    V(floor) = du(static_cast<Eigen::Index>(j));
+  }
+}
+
+}  // namespace rths::sim
