@@ -14,3 +14,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   target_link_libraries(rths-sim PRIVATE rths_sim CLI11::CLI11 rths_warnings)
   install(TARGETS rths-sim RUNTIME DESTINATION bin)
 endif()
+
+# The two programs of a rig on Linux: the controller firmware over SocketCAN, and the actuator node
+# that carries the physical substructure (the HIL tests run both over vcan).
+if(TARGET rths_hal_linux)
+  add_executable(rths-controller controller/main.cpp)
+  target_link_libraries(rths-controller PRIVATE rths_sim rths_hal_linux CLI11::CLI11 rths_warnings)
+  add_executable(rths-actuator actuator/main.cpp)
+  target_link_libraries(rths-actuator PRIVATE rths_sim rths_hal_linux CLI11::CLI11 rths_warnings)
+  install(TARGETS rths-controller rths-actuator RUNTIME DESTINATION bin)
+endif()

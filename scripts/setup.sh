@@ -11,7 +11,7 @@ packages=(
   nlohmann-json3-dev     # JSON outputs
   libcli11-dev           # command lines
   gnuplot-nox            # root-locus, damping and sweep plots (PNG/SVG)
-  python3-canmatrix      # tests: a real DBC tool loads firmware/protocol/rths.dbc
+  python3 python3-canmatrix  # tests: HIL result checks; a real DBC tool loads firmware/protocol/rths.dbc
 )
 
 missing=()

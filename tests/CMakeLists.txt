@@ -6,7 +6,7 @@ add_executable(rths_unit_tests unit/main.cpp unit/allocation_counter.cpp ${RTHS_
 # Every heap allocation of statically linked code goes through the counter (test_allocation_free.cpp).
 target_link_options(rths_unit_tests PRIVATE
   -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign)
-target_link_libraries(rths_unit_tests PRIVATE rths_sim rths_analysis rths_firmware PkgConfig::CPPUTEST rths_warnings)
+target_link_libraries(rths_unit_tests PRIVATE rths_sim rths_analysis rths_firmware rths_hal_linux PkgConfig::CPPUTEST rths_warnings)
 target_compile_definitions(rths_unit_tests PRIVATE
   RTHS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RTHS_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
@@ -25,8 +25,13 @@ foreach(src IN LISTS RTHS_UNIT_TEST_SOURCES)
   endforeach()
 endforeach()
 list(REMOVE_DUPLICATES _groups)
+# Groups that need real hardware or a CAN interface (vcan0 in the VM): run only under the hil label.
+set(RTHS_HIL_TEST_GROUPS SocketCan)
+list(REMOVE_ITEM _groups ${RTHS_HIL_TEST_GROUPS})
 foreach(g IN LISTS _groups)
   add_test(NAME unit.${g} COMMAND rths_unit_tests -sg ${g})
   set_tests_properties(unit.${g} PROPERTIES LABELS unit WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
 add_subdirectory(dbc)
+
+add_subdirectory(hil)

@@ -233,6 +233,7 @@ void ActuatorNode::send_feedback(double now_s, const Eigen::VectorXd& x, const E
     frame.data[frame.len - 1] ^= 0x10;  // a payload bit: the CRC no longer matches
     ++counters_.feedback_corrupted;
   }
+  if (silent(now_s)) ++counters_.feedback_silenced;
   if (send(frame, now_s)) ++counters_.feedback_sent;
 }
 

@@ -72,6 +72,7 @@ struct NodeCounters {
   std::uint32_t feedback_dropped = 0;   // by fault injection
   std::uint32_t feedback_corrupted = 0; // by fault injection
   std::uint32_t silenced = 0;           // frames not sent because of silence or a restart
+  std::uint32_t feedback_silenced = 0;  // ... of which feedback frames (their counters were used)
   std::uint32_t send_failures = 0;      // the port refused a frame
   std::uint32_t command_timeouts = 0;
   std::uint32_t restarts = 0;

@@ -64,6 +64,10 @@ class ControllerNode {
   Ctl& controller() { return ctl_; }
   const NodeCounters& counters() const { return counters_; }
   const protocol::SequenceCounts& feedback_sequence() const { return sequence_.counts(); }
+  // Receive timestamp (the port's monotonic clock) of the newest valid feedback frame, and
+  // whether the last tick had one (for command-to-feedback latency statistics).
+  std::uint64_t last_feedback_timestamp_ns() const { return last_feedback_ns_; }
+  bool last_tick_had_feedback() const { return input_.feedback_fresh; }
 
   // Precondition: `ground` is the same source for the whole run (it is read in tick order).
   TickOutput<R> tick(GroundSource& ground, double last_tick_duration_s) {
@@ -99,6 +103,7 @@ class ControllerNode {
       sequence_.update(fb.counter);
       if (fresh) ++counters_.superseded_feedback;
       fresh = true;
+      last_feedback_ns_ = rx.timestamp_ns;
       for (int j = 0; j < R; ++j) {
         input_.measured_force_N(j) = fb.force_n[static_cast<std::size_t>(j)];
         if (fb.displacement_mask & (1u << j)) input_.measured_displacement_m(j) = fb.displacement_m[static_cast<std::size_t>(j)];
@@ -157,6 +162,7 @@ class ControllerNode {
   NodeCounters counters_{};
   std::uint8_t counter_ = 0, heartbeat_counter_ = 0, status_counter_ = 0;
   long ticks_ = 0;
+  std::uint64_t last_feedback_ns_ = 0;
 };
 
 }  // namespace rths::control

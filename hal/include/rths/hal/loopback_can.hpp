@@ -31,7 +31,10 @@ class LoopbackCan {
       return CanStatus::ok;
     }
     CanStatus receive(ReceivedFrame& out) override {
-      if (count_ == 0) return CanStatus::would_block;
+      if (count_ == 0) {
+        ++counters_.receive_would_block;
+        return CanStatus::would_block;
+      }
       out = queue_[static_cast<std::size_t>(head_)];
       head_ = (head_ + 1) % Capacity;
       --count_;

@@ -1,0 +1,51 @@
+#pragma once
+// Real-time setup of a control process on Linux, attempted and reported, never assumed:
+//   - SCHED_FIFO at a chosen priority for the calling thread (pthread_setschedparam): needs root,
+//     CAP_SYS_NICE, or an RLIMIT_RTPRIO of at least that priority (limits.conf "rtprio");
+//   - mlockall(MCL_CURRENT | MCL_FUTURE), so no page of the process is ever swapped out or faulted
+//     in lazily during the test: needs CAP_IPC_LOCK or a large enough RLIMIT_MEMLOCK.
+// Each step that is not permitted is reported in `warning` (what failed, why, and how to allow it)
+// and the process carries on without it: the caller decides whether best-effort timing is
+// acceptable (a development machine) or not (a test on a rig).
+//
+// Threads created after apply() inherit SCHED_FIFO; CandumpLogWriter's thread puts itself back to
+// SCHED_OTHER. Costs a few system calls; call it once at start-up, before the loop. No heap.
+
+#include <array>
+#include <cstddef>
+
+namespace rths::hal {
+
+struct RealtimeRequest {
+  bool fifo = true;
+  int priority = 80;  // 1..99 (sched_get_priority_min/max(SCHED_FIFO))
+  bool lock_memory = true;
+};
+
+struct RealtimeReport {
+  bool fifo_requested = false;
+  bool fifo_applied = false;
+  int priority = 0;       // the priority in effect after apply() (0 unless fifo_applied)
+  int fifo_errno = 0;     // why SCHED_FIFO was not applied (EPERM: not permitted, EINVAL: bad priority)
+  bool lock_requested = false;
+  bool memory_locked = false;
+  int mlock_errno = 0;    // why mlockall failed (EPERM / ENOMEM: not permitted or RLIMIT_MEMLOCK too small)
+  int previous_policy = 0;    // to restore with RealtimeSetup::revert()
+  int previous_priority = 0;
+  std::array<char, 512> warning{};  // '\0'-terminated; empty when everything requested succeeded
+
+  bool all_applied() const {
+    return (!fifo_requested || fifo_applied) && (!lock_requested || memory_locked);
+  }
+};
+
+class RealtimeSetup {
+ public:
+  // Tries each requested step on the calling thread / process. Never fails as a call.
+  static RealtimeReport apply(const RealtimeRequest& request);
+  // Undoes what `report` says was applied: the previous policy and priority of the calling
+  // thread, munlockall(). For tests and for a clean shutdown.
+  static void revert(const RealtimeReport& report);
+};
+
+}  // namespace rths::hal

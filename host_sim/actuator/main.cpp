@@ -1,0 +1,244 @@
+// rths-actuator: the actuator / shaking-table node on a CAN bus, carrying the physical substructure
+// of MODEL.toml (sim::ActuatorNode over a SocketCAN port).
+//   rths-actuator MODEL.toml --can IFACE --excitation sine-sweep|FILE.csv [--scale-g G] --delay-s T
+//                 [--dt S] [--dynamics none|first:T|third:T,FN,ZETA] [--sample-lead-s L]
+//                 [--noise-m S] [--noise-n S] [--jitter-s S] [--ramp DELAY_END,T0,T1]
+//                 [--drop-rate P] [--corrupt-rate P] [--silence S[,FOR]] [--stuck-at S] [--restart-at S]
+//                 [--force-lsb-n X] [--displacement-lsb-m X] [--log FILE] [--json FILE]
+//                 [--idle-exit-s S] [--max-run-s S]
+// It answers every command at once (actuator_node.hpp) and exits when the controller has
+// finished (COMPLETED / TRIPPED) and sent nothing for --idle-exit-s, on SIGINT/SIGTERM, or after
+// --max-run-s. Exit codes: 0 done, 2 bad input, 4 the bus could not be opened or failed.
+
+#include <CLI/CLI.hpp>
+#include <poll.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "actuator_node.hpp"
+#include "excitation.hpp"
+#include "model_file.hpp"
+#include "rths/hal/linux/candump_log_writer.hpp"
+#include "rths/hal/linux/linux_monotonic_clock.hpp"
+#include "rths/hal/linux/socketcan_port.hpp"
+#include "rths/version.hpp"
+
+namespace {
+
+using namespace rths;
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::vector<double> numbers(const std::string& text, const char* option) {
+  std::vector<double> v;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t comma = text.find(',', pos);
+    const std::string part = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(part, &used));
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw BadInput(std::string(option) + ": '" + part + "' is not a number");
+    }
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  return v;
+}
+
+sim::ActuatorModel parse_dynamics(const std::string& text, sim::ActuatorModel m) {
+  if (text == "none") return m;
+  if (text.rfind("first:", 0) == 0) {
+    const auto v = numbers(text.substr(6), "--dynamics first:T");
+    if (v.size() != 1) throw BadInput("--dynamics first:T takes one number (the time constant in s)");
+    m.dynamics = sim::ActuatorDynamics::first_order;
+    m.time_constant_s = v[0];
+    return m;
+  }
+  if (text.rfind("third:", 0) == 0) {
+    const auto v = numbers(text.substr(6), "--dynamics third:T,FN,ZETA");
+    if (v.size() != 3) throw BadInput("--dynamics third:T,FN,ZETA takes three numbers (valve time constant s, natural frequency Hz, damping ratio)");
+    m.dynamics = sim::ActuatorDynamics::third_order;
+    m.time_constant_s = v[0], m.natural_frequency_hz = v[1], m.damping_ratio = v[2];
+    return m;
+  }
+  throw BadInput("--dynamics must be none, first:T or third:T,FN,ZETA (got '" + text + "')");
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"rths-actuator " + std::string(kVersion) + ": the actuator node with the physical substructure, on CAN"};
+  std::string model_path, iface = "vcan0", excitation, dynamics = "none", ramp, silence, log_path, json_path;
+  double scale_g = 0.0, delay = 0.0, dt = 0.0, lead = 100e-6, noise_m = 0.0, noise_n = 0.0, jitter = 0.0, drop = 0.0,
+         corrupt = 0.0, stuck = -1.0, restart = -1.0, force_lsb = 0.0, disp_lsb = 0.0, idle_exit = 1.0, max_run = 3600.0;
+  app.add_option("model", model_path, "Model file (TOML): the physical stories are simulated here")->required();
+  app.add_option("--can", iface, "CAN interface")->capture_default_str();
+  app.add_option("--excitation", excitation, "sine-sweep or a CSV time_s,accel_g (the table's ground motion)")->required();
+  app.add_option("--scale-g", scale_g, "Scale the record to this peak ground acceleration [g]");
+  app.add_option("--delay-s", delay, "Actuator pure delay [s]")->required();
+  app.add_option("--dt", dt, "Controller tick [s] (default: the model's dt_s)");
+  app.add_option("--dynamics", dynamics, "none | first:T | third:T,FN,ZETA")->capture_default_str();
+  int substeps = 4;
+  app.add_option("--substeps", substeps, "RK4 steps of the specimen per tick (4 at 2048 Hz: h = 122 us)")->capture_default_str();
+  app.add_option("--sample-lead-s", lead, "Feedback sampled this long before the controller's next tick")->capture_default_str();
+  app.add_option("--noise-m", noise_m, "Displacement sensor noise, standard deviation [m]");
+  app.add_option("--noise-n", noise_n, "Force sensor noise, standard deviation [N]");
+  app.add_option("--jitter-s", jitter, "Delay jitter, standard deviation [s]");
+  app.add_option("--ramp", ramp, "Delay ramp END_DELAY_S,T0,T1 (run time)");
+  app.add_option("--drop-rate", drop, "Feedback frames dropped [0..1]");
+  app.add_option("--corrupt-rate", corrupt, "Feedback frames sent with a bad CRC [0..1]");
+  app.add_option("--silence", silence, "Send nothing from run time S (for FOR s; default for good): S[,FOR]");
+  app.add_option("--stuck-at", stuck, "Measured values freeze from this run time [s]");
+  app.add_option("--restart-at", restart, "The node restarts at this run time [s] (50 ms without answers)");
+  app.add_option("--force-lsb-n", force_lsb, "Protocol force LSB [N] (default 0.5; both nodes must agree)");
+  app.add_option("--displacement-lsb-m", disp_lsb, "Protocol displacement LSB [m] (default 5e-6)");
+  app.add_option("--log", log_path, "Log every frame sent and received (candump -L format)");
+  app.add_option("--json", json_path, "Write the node's summary (JSON)");
+  app.add_option("--idle-exit-s", idle_exit, "Exit this long after the controller finished and went quiet")->capture_default_str();
+  app.add_option("--max-run-s", max_run, "Exit after this long in any case")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  const analysis::FrameModel model = analysis::load_model_file(model_path);
+  sim::ActuatorNodeConfig cfg;
+  cfg.dt_s = dt > 0.0 ? dt : model.integration.dt_s;
+  cfg.actuator.delay_s = delay;
+  cfg.actuator = parse_dynamics(dynamics, cfg.actuator);
+  cfg.actuator.jitter_s = jitter;
+  if (!ramp.empty()) {
+    const auto v = numbers(ramp, "--ramp");
+    if (v.size() != 3) throw BadInput("--ramp takes END_DELAY_S,T0,T1");
+    cfg.actuator.ramp_end_delay_s = v[0], cfg.actuator.ramp_start_s = v[1], cfg.actuator.ramp_end_s = v[2];
+  }
+  cfg.sample_lead_s = lead;
+  cfg.substeps = substeps;
+  cfg.displacement_noise_m = noise_m;
+  cfg.force_noise_N = noise_n;
+  cfg.faults.feedback_drop_rate = drop;
+  cfg.faults.feedback_corrupt_rate = corrupt;
+  if (!silence.empty()) {
+    const auto v = numbers(silence, "--silence");
+    if (v.empty() || v.size() > 2) throw BadInput("--silence takes S or S,FOR");
+    cfg.faults.silence_at_s = v[0];
+    if (v.size() == 2) cfg.faults.silence_for_s = v[1];
+  }
+  cfg.faults.stuck_at_s = stuck;
+  cfg.faults.restart_at_s = restart;
+  if (force_lsb > 0.0) cfg.protocol.scaling.force_lsb_n = force_lsb;
+  if (disp_lsb > 0.0) cfg.protocol.scaling.displacement_lsb_m = disp_lsb;
+  int interfaces = 0;
+  for (std::size_t i = 0; i < model.stories.size(); ++i) {
+    const bool below = i > 0 && model.stories[i - 1].floor == model::Substructure::numerical;
+    if (model.stories[i].story == model::Substructure::physical && (below || model.stories[i].floor == model::Substructure::numerical))
+      ++interfaces;
+  }
+  cfg.protocol.actuator_count = static_cast<std::uint8_t>(interfaces);
+  if (const std::string e = sim::validate(cfg, model.stories); !e.empty()) throw BadInput(model_path + ": " + e);
+
+  sim::GroundMotion ground =
+      excitation == "sine-sweep" ? sim::sine_sweep(0.15, 1.0, 10.0, 0.45, cfg.dt_s) : sim::read_ground_motion_csv(excitation);
+  if (scale_g > 0.0) ground = sim::scale_to_pga(ground, scale_g);
+
+  hal::LinuxMonotonicClock clock;
+  hal::SocketCanPort port(clock);
+  if (port.open(iface.c_str()) != hal::SocketCanOpenStatus::ok) {
+    std::fprintf(stderr, "rths-actuator: %s\n", port.last_error());
+    return 4;
+  }
+  hal::CandumpLogWriter log;
+  if (!log_path.empty()) {
+    if (log.open(log_path.c_str(), iface.c_str()) != hal::LogOpenStatus::ok) {
+      std::fprintf(stderr, "rths-actuator: %s\n", log.last_error());
+      return 4;
+    }
+    port.set_log_sink(&log);
+  }
+  sim::ActuatorNode node(port, model.stories, cfg, [&ground](double t) { return sim::accel_at(ground, t); });
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  const double t0 = static_cast<double>(clock.now_ns()) * 1e-9;
+  double finished_at = -1.0;
+  std::uint32_t commands_seen = 0;
+  double last_change = t0;
+  pollfd pfd{port.native_handle(), POLLIN, 0};
+  while (!g_stop.load()) {
+    ::poll(&pfd, 1, 1);  // wake on a frame, or every millisecond for the timers
+    const double now = static_cast<double>(clock.now_ns()) * 1e-9;
+    node.poll(now);
+    if (node.counters().commands != commands_seen) commands_seen = node.counters().commands, last_change = now;
+    const auto cs = node.controller_state();
+    const bool done = cs == protocol::ControllerState::completed || cs == protocol::ControllerState::tripped;
+    if (done && finished_at < 0.0) finished_at = now;
+    if (finished_at >= 0.0 && now - last_change > idle_exit) break;
+    if (now - t0 > max_run) break;
+    if (port.bus_state() == hal::BusState::bus_off) {
+      std::fprintf(stderr, "rths-actuator: %s is bus-off\n", iface.c_str());
+      break;
+    }
+  }
+  port.set_log_sink(nullptr);
+  if (!log_path.empty()) log.close();
+
+  const auto& c = node.counters();
+  nlohmann::json j;
+  j["tool"] = "rths-actuator";
+  j["version"] = kVersion;
+  j["interface"] = iface;
+  j["delay_s"] = delay;
+  j["sample_lead_s"] = lead;
+  j["controller_state"] = static_cast<int>(node.controller_state());
+  j["node_state"] = static_cast<int>(node.state());
+  j["commands"] = c.commands;
+  j["command_errors"] = c.command_errors;
+  j["command_lost_frames"] = node.command_sequence().lost_frames;
+  j["command_timeouts"] = c.command_timeouts;
+  j["feedback_sent"] = c.feedback_sent;
+  j["feedback_dropped"] = c.feedback_dropped;
+  j["feedback_corrupted"] = c.feedback_corrupted;
+  j["silenced"] = c.silenced;
+  j["feedback_silenced"] = c.feedback_silenced;
+  j["send_failures"] = c.send_failures;
+  j["restarts"] = c.restarts;
+  std::vector<double> peak(node.peak_abs_displacement().data(), node.peak_abs_displacement().data() + node.peak_abs_displacement().size());
+  j["peak_abs_physical_disp_m"] = peak;
+  j["can"] = {{"sent", port.counters().sent}, {"received", port.counters().received},
+              {"receive_dropped", port.counters().receive_dropped}, {"send_would_block", port.counters().send_would_block},
+              {"send_no_buffer", port.counters().send_no_buffer}, {"bus_off_events", port.counters().bus_off_events}};
+  if (!log_path.empty()) j["log"] = {{"path", log_path}, {"written", log.written()}, {"dropped", log.dropped()}};
+  if (!json_path.empty()) {
+    std::ofstream out(json_path);
+    out << j.dump(2) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "rths-actuator: could not write %s\n", json_path.c_str());
+      return 4;
+    }
+  }
+  std::printf("rths-actuator: %u commands, %u feedback frames sent (%u dropped, %u corrupted by request)\n", c.commands,
+              c.feedback_sent, c.feedback_dropped, c.feedback_corrupted);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rths-actuator: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,293 @@
+// rths-controller: the controller firmware on Linux. ControllerNode (the firmware's tick over the
+// rths protocol) on a SocketCAN port, paced by clock_nanosleep(TIMER_ABSTIME) on CLOCK_MONOTONIC,
+// with SCHED_FIFO and mlockall when permitted.
+//   rths-controller MODEL.toml --can IFACE --excitation sine-sweep|FILE.csv [--scale-g G] [--dt S]
+//                   [--duration-s S] [--limit FILE] [--interlock on|off] [--compensation none|poly:N|adaptive]
+//                   [--compensated-delay-s S] [--stroke-limit-m X] [--force-limit-n X]
+//                   [--force-lsb-n X] [--displacement-lsb-m X] [--log FILE] [--json FILE] [--history FILE]
+//                   [--rt-priority P] [--wait-node-s S]
+// Sequence: configure, arm (the limit artifact is checked: integrity, model hash, dt), wait for
+// the actuator node to answer, start, run the record, ramp home, write the summary.
+// Exit codes: 0 COMPLETED, 1 internal error, 2 bad input, 3 refused to arm, 4 bus failure or no
+// actuator node, 5 TRIPPED (the summary says why).
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "excitation.hpp"
+#include "limit_file.hpp"
+#include "model_file.hpp"
+#include "rths/control/controller_node.hpp"
+#include "rths/control/ground_source.hpp"
+#include "rths/hal/lateness_histogram.hpp"
+#include "rths/hal/linux/absolute_time_tick.hpp"
+#include "rths/hal/linux/candump_log_writer.hpp"
+#include "rths/hal/linux/linux_monotonic_clock.hpp"
+#include "rths/hal/linux/realtime_setup.hpp"
+#include "rths/hal/linux/socketcan_port.hpp"
+#include "rths/protocol/layout.hpp"
+#include "rths/version.hpp"
+
+namespace {
+
+using namespace rths;
+
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum Exit { kCompleted = 0, kInternal = 1, kBadInput = 2, kArmRefused = 3, kBus = 4, kTripped = 5 };
+
+struct Settings {
+  analysis::FrameModel model;
+  double dt = 0.0, duration = 0.0, wait_node_s = 5.0;
+  control::ControllerConfig controller;
+  protocol::Config protocol;
+  std::optional<limit::LimitArtifact> limit;
+  sim::GroundMotion ground;
+  std::string iface, log_path, json_path, history_path;
+  int rt_priority = 80;
+};
+
+// 2 MiB of record at any step: a 31 s record at 2048 Hz needs 64 Ki samples.
+control::GroundMotionBuffer<1 << 18> g_record;
+
+nlohmann::json stats_us(const hal::LatenessHistogram& h) {
+  return {{"count", h.count()}, {"p50_us", h.quantile(0.5) * 1e-3}, {"p99_us", h.quantile(0.99) * 1e-3},
+          {"max_us", h.max() * 1e-3}, {"mean_us", h.mean() * 1e-3}};
+}
+
+template <int N>
+int run_node(const Settings& s) {
+  hal::LinuxMonotonicClock clock;
+  hal::SocketCanPort port(clock);
+  if (port.open(s.iface.c_str()) != hal::SocketCanOpenStatus::ok) {
+    std::fprintf(stderr, "rths-controller: %s\n", port.last_error());
+    return kBus;
+  }
+  hal::CandumpLogWriter log;
+  if (!s.log_path.empty()) {
+    if (log.open(s.log_path.c_str(), s.iface.c_str()) != hal::LogOpenStatus::ok) {
+      std::fprintf(stderr, "rths-controller: %s\n", log.last_error());
+      return kBus;
+    }
+    port.set_log_sink(&log);
+  }
+
+  auto node = std::make_unique<control::ControllerNode<N, 1, double>>(port, s.protocol, s.dt);
+  auto& ctl = node->controller();
+  const auto cs = ctl.configure(s.model.stories.data(), s.model.stories.size(), s.dt, s.model.integration.lambda, s.controller);
+  if (cs != control::ConfigureStatus::ok) throw BadInput("the controller refused the model or the settings");
+  const control::ArmStatus as = ctl.arm(s.limit ? &*s.limit : nullptr);
+  if (as != control::ArmStatus::ok) {
+    std::fprintf(stderr, "rths-controller: refused to arm: %s%s%s\n", control::describe(as),
+                 as == control::ArmStatus::artifact_rejected ? ": " : "",
+                 as == control::ArmStatus::artifact_rejected ? limit::describe(ctl.last_arm_check()) : "");
+    return kArmRefused;
+  }
+  std::vector<double> samples = s.ground.accel_mps2;
+  if (samples.size() > static_cast<std::size_t>(g_record.capacity())) throw BadInput("the ground motion has more than 262144 samples");
+  if (!g_record.load(samples.data(), static_cast<int>(samples.size()), s.ground.dt_s)) throw BadInput("the ground motion has a bad sample or step");
+  // The run lasts the record or --duration-s, whichever is shorter: a record cut to length.
+  control::GroundMotionBuffer<1 << 18>& record = g_record;
+  if (s.duration > 0.0 && s.duration < record.duration_s()) {
+    const int n = static_cast<int>(std::floor(s.duration / s.ground.dt_s)) + 1;
+    if (!record.load(samples.data(), n, s.ground.dt_s)) throw BadInput("could not cut the record");
+  }
+  control::PreloadedGround<1 << 18> ground(record);
+
+  hal::RealtimeRequest rq;
+  rq.priority = s.rt_priority;
+  const hal::RealtimeReport rt = hal::RealtimeSetup::apply(rq);
+  if (!rt.all_applied()) std::fprintf(stderr, "rths-controller: warning: %s\n", rt.warning.data());
+
+  const long expected_ticks = std::lround((record.duration_s() + s.controller.ramp_time_s + s.wait_node_s) / s.dt) + 4096;
+  std::vector<std::array<double, 4>> history;
+  history.reserve(static_cast<std::size_t>(expected_ticks));
+
+  hal::AbsoluteTimeTick tick(static_cast<std::uint64_t>(std::llround(s.dt * 1e9)));
+  tick.start();
+  hal::LatenessHistogram latency, lateness;  // both over the run only (not the wait for the node)
+  std::uint64_t run_ticks = 0, late_ticks = 0, missed = 0;
+  double last_duration = 0.0;
+  std::uint64_t last_send_ns = 0;
+  long answered = 0, waited = 0, after = 0;
+  bool started = false;
+  const long wait_limit = std::lround(s.wait_node_s / s.dt);
+  const long tail = std::lround((s.controller.ramp_time_s + 0.05) / s.dt);
+  while (true) {
+    hal::TickInfo info;
+    tick.wait_next(info);
+    const std::uint64_t t_begin = clock.now_ns();
+    const control::TickOutput<1> out = node->tick(ground, last_duration);
+    const std::uint64_t t_end = clock.now_ns();
+    if (node->last_tick_had_feedback() && last_send_ns != 0 && node->last_feedback_timestamp_ns() > last_send_ns)
+      latency.record(node->last_feedback_timestamp_ns() - last_send_ns);
+    last_send_ns = t_end;
+    last_duration = static_cast<double>(t_end - t_begin) * 1e-9;
+    if (!started) {
+      // ARMED: the command holds the safe position until the node has answered 100 ticks.
+      if (node->last_tick_had_feedback()) ++answered;
+      if (answered >= 100) {
+        started = ctl.start();
+        latency.reset();
+      } else if (++waited > wait_limit) {
+        std::fprintf(stderr, "rths-controller: no actuator node answered on %s within %.1f s\n", s.iface.c_str(), s.wait_node_s);
+        port.set_log_sink(nullptr);
+        if (!s.log_path.empty()) log.close();
+        return kBus;
+      }
+      continue;
+    }
+    lateness.record(info.lateness_ns);
+    ++run_ticks;
+    if (info.missed_periods > 0) ++late_ticks, missed += info.missed_periods;
+    history.push_back({ctl.time_s(), control::as_double(ctl.substructure().displacement()(0)), out.command_m(0),
+                       static_cast<double>(static_cast<int>(out.state))});
+    if (out.state == control::State::completed || out.state == control::State::tripped) {
+      if (after == 0 && out.state == control::State::tripped && !s.log_path.empty()) log.flush(100);
+      if (++after > tail) break;
+    }
+  }
+  port.set_log_sink(nullptr);
+  if (!s.log_path.empty()) log.close();
+  if (rt.fifo_applied || rt.memory_locked) hal::RealtimeSetup::revert(rt);
+
+  const hal::TickStatistics ts = tick.statistics();  // the whole process, wait included
+  const auto& fb = node->feedback_sequence();
+  const auto& nc = node->counters();
+  nlohmann::json j;
+  j["tool"] = "rths-controller";
+  j["version"] = kVersion;
+  j["interface"] = s.iface;
+  j["dt_s"] = s.dt;
+  j["state"] = control::to_string(ctl.state());
+  j["tripped"] = ctl.state() == control::State::tripped;
+  j["trip_reason"] = ctl.state() == control::State::tripped ? nlohmann::json(control::to_string(ctl.trip_reason())) : nlohmann::json();
+  j["trip_time_s"] = ctl.state() == control::State::tripped ? nlohmann::json(ctl.trip_time_s()) : nlohmann::json();
+  j["trip_threshold_s"] = ctl.trip_threshold_s();
+  j["ticks"] = run_ticks;
+  j["realtime"] = {{"sched_fifo", rt.fifo_applied}, {"priority", rt.priority}, {"mlockall", rt.memory_locked},
+                   {"warning", std::string(rt.warning.data())}};
+  j["timing"] = {{"lateness", stats_us(lateness)}, {"deadline_misses", late_ticks}, {"missed_periods", missed},
+                 {"process_overruns", ts.overruns}, {"sleep_errors", ts.sleep_errors},
+                 {"command_to_feedback", stats_us(latency)}};
+  j["feedback"] = {{"frames", fb.frames}, {"in_order", fb.in_order}, {"lost_frames", fb.lost_frames}, {"repeated", fb.repeated},
+                   {"bad_crc", nc.feedback_decode[protocol::DecodeResult::bad_crc]}, {"superseded", nc.superseded_feedback},
+                   {"foreign_frames", nc.foreign_frames}, {"send_failures", nc.send_failures}};
+  // Bus load, worst case (stuff bits included, IFS not: docs/protocol.md): the per-tick frames at
+  // their lengths, every other frame counted as a DLC 6 status frame.
+  const double elapsed = static_cast<double>(ts.ticks) * s.dt;  // the port counts the whole process
+  const double per_tick = protocol::bus_load::classic_frame_bits(protocol::command_length(s.protocol)) * static_cast<double>(port.counters().sent) +
+                          protocol::bus_load::classic_frame_bits(protocol::feedback_length(s.protocol)) * static_cast<double>(fb.frames);
+  const double others = protocol::bus_load::classic_frame_bits(6) * static_cast<double>(nc.foreign_frames);
+  j["bus"] = {{"sent", port.counters().sent}, {"received", port.counters().received},
+              {"receive_dropped", port.counters().receive_dropped}, {"send_would_block", port.counters().send_would_block},
+              {"send_no_buffer", port.counters().send_no_buffer}, {"bus_off_events", port.counters().bus_off_events},
+              {"worst_case_load", elapsed > 0.0 ? (per_tick + others) / elapsed / protocol::bus_load::kClassicBitRate : 0.0}};
+  double peak = 0.0;
+  for (const auto& h : history) peak = std::max(peak, std::abs(h[1]));
+  j["peak_abs_numerical_disp_m"] = peak;
+  if (!s.log_path.empty())
+    j["log"] = {{"path", s.log_path}, {"written", log.written()}, {"dropped", log.dropped()}, {"failed", log.failed()}};
+  if (!s.history_path.empty()) {
+    std::ofstream h(s.history_path);
+    h << "time_s,x1_m,command_m,state\n";
+    char line[160];
+    for (const auto& r : history) {
+      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d\n", r[0], r[1], r[2], static_cast<int>(r[3]));
+      h << line;
+    }
+    if (!h) throw BadInput("could not write " + s.history_path);
+  }
+  if (!s.json_path.empty()) {
+    std::ofstream o(s.json_path);
+    o << j.dump(2) << "\n";
+    if (!o) throw BadInput("could not write " + s.json_path);
+  }
+  std::printf("rths-controller: %s%s after %.3f s; lateness p99 %.1f us, max %.1f us; feedback lost %u\n",
+              control::to_string(ctl.state()),
+              ctl.state() == control::State::tripped ? (std::string("(") + control::to_string(ctl.trip_reason()) + ")").c_str() : "",
+              ctl.time_s(), lateness.quantile(0.99) * 1e-3, lateness.max() * 1e-3, fb.lost_frames);
+  return ctl.state() == control::State::completed ? kCompleted : kTripped;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"rths-controller " + std::string(kVersion) + ": the controller firmware on Linux (SocketCAN)"};
+  Settings s;
+  std::string model_path, excitation, limit_path, interlock = "on", compensation = "none";
+  double scale_g = 0.0, force_lsb = 0.0, disp_lsb = 0.0, comp_delay = 0.0;
+  s.iface = "vcan0";
+  app.add_option("model", model_path, "Model file (TOML)")->required();
+  app.add_option("--can", s.iface, "CAN interface")->capture_default_str();
+  app.add_option("--excitation", excitation, "sine-sweep or a CSV time_s,accel_g")->required();
+  app.add_option("--scale-g", scale_g, "Scale the record to this peak ground acceleration [g]");
+  app.add_option("--dt", s.dt, "Tick [s] (default: the model's dt_s)");
+  app.add_option("--duration-s", s.duration, "Run length [s] (default: the whole record)");
+  app.add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
+  app.add_option("--interlock", interlock, "on | off")->capture_default_str();
+  app.add_option("--compensation", compensation, "none | poly:N | adaptive")->capture_default_str();
+  app.add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate");
+  app.add_option("--stroke-limit-m", s.controller.stroke_limit_m, "Stroke limit [m]")->capture_default_str();
+  app.add_option("--force-limit-n", s.controller.force_limit_N, "Force limit [N]")->capture_default_str();
+  app.add_option("--force-lsb-n", force_lsb, "Protocol force LSB [N] (default 0.5; both nodes must agree)");
+  app.add_option("--displacement-lsb-m", disp_lsb, "Protocol displacement LSB [m] (default 5e-6)");
+  app.add_option("--log", s.log_path, "Log every frame sent and received (candump -L format)");
+  app.add_option("--json", s.json_path, "Write the run summary (JSON)");
+  app.add_option("--history", s.history_path, "Write the time history (CSV)");
+  app.add_option("--rt-priority", s.rt_priority, "SCHED_FIFO priority")->capture_default_str();
+  app.add_option("--wait-node-s", s.wait_node_s, "How long to wait for the actuator node")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kBadInput;
+  }
+  s.model = analysis::load_model_file(model_path);
+  if (s.dt == 0.0) s.dt = s.model.integration.dt_s;
+  if (!(s.dt > 0.0) || !std::isfinite(s.dt)) throw BadInput("--dt must be positive");
+  s.model.integration.dt_s = s.dt;
+  s.ground = excitation == "sine-sweep" ? sim::sine_sweep(0.15, 1.0, 10.0, 0.45, s.dt) : sim::read_ground_motion_csv(excitation);
+  if (scale_g > 0.0) s.ground = sim::scale_to_pga(s.ground, scale_g);
+  if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
+  s.controller.interlock = interlock == "on";
+  s.controller.deadline_s = s.dt;  // a tick that computes for longer than its period trips
+  if (compensation == "adaptive") {
+    s.controller.compensation = control::CompensationMode::adaptive;
+  } else if (compensation.rfind("poly:", 0) == 0 && compensation.size() == 6 && compensation[5] >= '0' && compensation[5] <= '3') {
+    s.controller.compensation = control::CompensationMode::polynomial;
+    s.controller.polynomial_order = compensation[5] - '0';
+    s.controller.compensated_delay_s = comp_delay;
+  } else if (compensation != "none") {
+    throw BadInput("--compensation must be none, poly:0..poly:3 or adaptive");
+  }
+  if (force_lsb > 0.0) s.protocol.scaling.force_lsb_n = force_lsb;
+  if (disp_lsb > 0.0) s.protocol.scaling.displacement_lsb_m = disp_lsb;
+  if (s.controller.interlock) {
+    if (limit_path.empty()) throw BadInput("--interlock on needs --limit FILE (from rths-analyze limit)");
+    s.limit = analysis::read_limit_file(limit_path);
+  }
+  int n = 0;
+  for (const auto& st : s.model.stories) n += st.floor == model::Substructure::numerical;
+  switch (n) {
+    case 1: return run_node<1>(s);
+    case 2: return run_node<2>(s);
+    case 3: return run_node<3>(s);
+    default: throw BadInput("rths-controller is built for 1-3 numerical floors and one actuator (this model: " + std::to_string(n) + ")");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rths-controller: %s\n", e.what());
+    return kBadInput;
+  }
+}

@@ -1,0 +1,40 @@
+# HIL tests: each boots a qemu VM with Debian's kernel and vcan0 (tests/hil/vm/README.md).
+#   ctest -L hil
+# hil.vm_prepare (a fixture of the others) runs tests/hil/vm/prepare.sh: it installs the Debian
+# packages the VM needs and fetches Debian's kernel into the cache the first time, and then only
+# checks. Configure with -DRTHS_HIL=OFF to leave the HIL tests out.
+option(RTHS_HIL "Register the HIL tests (ctest -L hil): qemu VM with Debian's kernel and vcan" ON)
+if(NOT RTHS_HIL)
+  return()
+endif()
+
+set(_vm "${CMAKE_CURRENT_SOURCE_DIR}/vm")
+
+add_test(NAME hil.vm_prepare COMMAND bash "${_vm}/prepare.sh")
+set_tests_properties(hil.vm_prepare PROPERTIES
+  LABELS hil TIMEOUT 1200 FIXTURES_SETUP hil_vm)
+
+# CAN frames over vcan0 (can-utils and raw sockets), a C++ program, the lateness probe.
+add_test(NAME hil.vm_smoke
+  COMMAND bash "${_vm}/smoke.sh" --work "${CMAKE_CURRENT_BINARY_DIR}/vm_smoke")
+set_tests_properties(hil.vm_smoke PROPERTIES
+  LABELS hil TIMEOUT 600 FIXTURES_REQUIRED hil_vm)
+
+# The harness's exit codes: script exit code, timeout, module failure, boot failure, usage.
+add_test(NAME hil.vm_failure_modes
+  COMMAND bash "${_vm}/smoke.sh" --failure-modes --work "${CMAKE_CURRENT_BINARY_DIR}/vm_failure_modes")
+set_tests_properties(hil.vm_failure_modes PROPERTIES
+  LABELS hil TIMEOUT 900 FIXTURES_REQUIRED hil_vm)
+
+# The SocketCAN port's unit tests on a real vcan0.
+add_test(NAME hil.socketcan_unit
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/socketcan_unit.sh" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/socketcan_unit")
+set_tests_properties(hil.socketcan_unit PROPERTIES LABELS hil TIMEOUT 600 FIXTURES_REQUIRED hil_vm)
+
+# Issue 4 acceptance, the paper's 2-DOF model: rths-controller and rths-actuator over vcan0 in the VM.
+foreach(case agree trip faults)
+  add_test(NAME hil.paper_${case}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/paper_hil.sh" --bin "${CMAKE_BINARY_DIR}" --case ${case}
+            --work "${CMAKE_CURRENT_BINARY_DIR}/paper_${case}")
+  set_tests_properties(hil.paper_${case} PROPERTIES LABELS hil TIMEOUT 900 FIXTURES_REQUIRED hil_vm)
+endforeach()

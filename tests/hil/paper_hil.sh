@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# HIL acceptance on vcan (issue 4, section 6), the paper's 2-DOF model at dt = 1/2048 s:
+# rths-controller (numerical lower story) and rths-actuator (physical upper story, pure delay)
+# over vcan0 inside the qemu VM (tests/hil/vm/run-in-vm.sh), against the offline rig-mode
+# emulation (rths-sim) run here on the host.
+#   paper_hil.sh --bin BUILD_DIR --work DIR --case agree|trip|faults
+# agree:  El Centro 0.5 g, 2 ms delay, interlock on: COMPLETED, and x1 within 2 % RMS of rig mode.
+# trip:   El Centro 0.5 g, 7 ms delay (above the discrete tau_cr 6.22 ms): TRIPPED before any |x1|
+#         exceeds 1.5 x the no-delay peak.
+# faults: 10 % feedback drops, then 20 ms silence: the reactions of docs/safety.md, and the logs
+#         account for every frame (lost + received = sent).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+bin="" work="" case_name=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --bin) bin="$2"; shift 2 ;;
+    --work) work="$2"; shift 2 ;;
+    --case) case_name="$2"; shift 2 ;;
+    *) echo "paper_hil.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+[ -n "$bin" ] && [ -n "$work" ] && [ -n "$case_name" ] || { echo "usage: paper_hil.sh --bin BUILD --work DIR --case agree|trip|faults" >&2; exit 2; }
+rm -rf "$work"; mkdir -p "$work"
+model="$root/examples/paper_2dof.toml"
+record="$root/../shared/data/ground_motions/elcentro_1940_ns_chopra.csv"
+dt=0.00048828125
+duration=8
+scale=(--force-lsb-n 0.002 --displacement-lsb-m 0.000002)
+
+"$bin/analysis_tool/rths-analyze" limit "$model" --dt "$dt" --margin-s 0.001 --out "$work/limit.json" >/dev/null
+
+case "$case_name" in
+  agree)  delay=0.002; act_extra=""; ctl_extra="--interlock on --limit limit.json" ;;
+  trip)   delay=0.007; act_extra=""; ctl_extra="--interlock on --limit limit.json" ;;
+  faults) delay=0.002; act_extra="--drop-rate 0.10 --silence 4,0.020"; ctl_extra="--interlock on --limit limit.json" ;;
+  *) echo "paper_hil.sh: unknown case $case_name" >&2; exit 2 ;;
+esac
+
+cat > "$work/guest.sh" <<GUEST
+set -e
+cd /tmp
+cp /hil/bin/limit.json .
+rths-actuator /hil/bin/paper_2dof.toml --can vcan0 --excitation /hil/bin/elcentro.csv --scale-g 0.5 \
+  --delay-s $delay --dt $dt ${scale[*]} $act_extra --log \$RTHS_HIL_OUT/actuator.log --json \$RTHS_HIL_OUT/actuator.json \
+  --idle-exit-s 0.5 --max-run-s 60 > \$RTHS_HIL_OUT/actuator.out 2>&1 &
+apid=\$!
+set +e
+rths-controller /hil/bin/paper_2dof.toml --can vcan0 --excitation /hil/bin/elcentro.csv --scale-g 0.5 --dt $dt \
+  --duration-s $duration ${scale[*]} $ctl_extra --log \$RTHS_HIL_OUT/controller.log --json \$RTHS_HIL_OUT/controller.json \
+  --history \$RTHS_HIL_OUT/controller.csv
+echo "controller exit \$?" > \$RTHS_HIL_OUT/controller.rc
+wait \$apid
+echo "actuator exit \$?" > \$RTHS_HIL_OUT/actuator.rc
+exit 0
+GUEST
+
+bash "$here/vm/run-in-vm.sh" --timeout 900 --out "$work/vm" --script "$work/guest.sh" --files \
+  "$bin/host_sim/rths-controller" "$bin/host_sim/rths-actuator" "$model" "$work/limit.json" \
+  "$record=/hil/bin/elcentro.csv"
+out="$work/vm/files"
+cat "$out/controller.rc" "$out/actuator.rc"
+cat "$work/vm/stdout" || true
+
+# The offline reference: rig mode at the same delay, interlock off (same ground, same model).
+"$bin/host_sim/rths-sim" emulate "$model" --mode rig --excitation "$record" --scale-g 0.5 --delay-s "$delay" --dt "$dt" \
+  --interlock off --out "$work/rig" --json > "$work/rig.stdout"
+"$bin/host_sim/rths-sim" emulate "$model" --mode rig --excitation "$record" --scale-g 0.5 --delay-s 0 --dt "$dt" \
+  --interlock off --out "$work/rig0" --json > "$work/rig0.stdout"
+
+/usr/bin/python3 "$here/check_paper_hil.py" --case "$case_name" --out "$out" --rig "$work/rig/history.csv" \
+  --rig0 "$work/rig0/history.csv" --duration "$duration" | tee "$work/result.txt"
