@@ -12,6 +12,7 @@ packages=(
   libcli11-dev           # command lines
   gnuplot-nox            # root-locus, damping and sweep plots (PNG/SVG)
   python3 python3-canmatrix  # tests: HIL result checks; a real DBC tool loads firmware/protocol/rths.dbc
+  can-utils python3-can  # tests: our candump logs load in log2asc, canplayer and python-can
 )
 
 missing=()

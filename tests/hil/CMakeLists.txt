@@ -38,3 +38,8 @@ foreach(case agree trip faults)
             --work "${CMAKE_CURRENT_BINARY_DIR}/paper_${case}")
   set_tests_properties(hil.paper_${case} PROPERTIES LABELS hil TIMEOUT 900 FIXTURES_REQUIRED hil_vm)
 endforeach()
+
+# The logs in can-utils (canplayer, log2asc), python-can and rths-log; replay onto vcan0.
+add_test(NAME hil.log_tools
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/log_tools.sh" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/log_tools")
+set_tests_properties(hil.log_tools PROPERTIES LABELS hil TIMEOUT 600 FIXTURES_REQUIRED hil_vm)
