@@ -89,6 +89,7 @@ int run(int argc, char** argv) {
   app.add_option("--dt", dt, "Controller tick [s] (default: the model's dt_s)");
   app.add_option("--dynamics", dynamics, "none | first:T | third:T,FN,ZETA")->capture_default_str();
   int substeps = 4;
+  double cfg_stroke = 0.15, cfg_force = 2e4;
   app.add_option("--substeps", substeps, "RK4 steps of the specimen per tick (4 at 2048 Hz: h = 122 us)")->capture_default_str();
   app.add_option("--sample-lead-s", lead, "Feedback sampled this long before the controller's next tick")->capture_default_str();
   app.add_option("--noise-m", noise_m, "Displacement sensor noise, standard deviation [m]");
@@ -102,6 +103,8 @@ int run(int argc, char** argv) {
   app.add_option("--restart-at", restart, "The node restarts at this run time [s] (50 ms without answers)");
   app.add_option("--force-lsb-n", force_lsb, "Protocol force LSB [N] (default 0.5; both nodes must agree)");
   app.add_option("--displacement-lsb-m", disp_lsb, "Protocol displacement LSB [m] (default 5e-6)");
+  app.add_option("--stroke-limit-m", cfg_stroke, "Node stroke limit [m] (LIMIT_ACTIVE, FAULT)")->capture_default_str();
+  app.add_option("--force-limit-n", cfg_force, "Node force limit [N]")->capture_default_str();
   app.add_option("--log", log_path, "Log every frame sent and received (candump -L format)");
   app.add_option("--json", json_path, "Write the node's summary (JSON)");
   app.add_option("--idle-exit-s", idle_exit, "Exit this long after the controller finished and went quiet")->capture_default_str();
@@ -125,6 +128,8 @@ int run(int argc, char** argv) {
   }
   cfg.sample_lead_s = lead;
   cfg.substeps = substeps;
+  cfg.stroke_limit_m = cfg_stroke;
+  cfg.force_limit_N = cfg_force;
   cfg.displacement_noise_m = noise_m;
   cfg.force_noise_N = noise_n;
   cfg.faults.feedback_drop_rate = drop;

@@ -32,7 +32,7 @@ add_test(NAME hil.socketcan_unit
 set_tests_properties(hil.socketcan_unit PROPERTIES LABELS hil TIMEOUT 600 FIXTURES_REQUIRED hil_vm)
 
 # Issue 4 acceptance, the paper's 2-DOF model: rths-controller and rths-actuator over vcan0 in the VM.
-foreach(case agree trip faults)
+foreach(case agree trip faults agree_sweep trip_sweep)
   add_test(NAME hil.paper_${case}
     COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/paper_hil.sh" --bin "${CMAKE_BINARY_DIR}" --case ${case}
             --work "${CMAKE_CURRENT_BINARY_DIR}/paper_${case}")
@@ -43,3 +43,10 @@ endforeach()
 add_test(NAME hil.log_tools
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/log_tools.sh" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/log_tools")
 set_tests_properties(hil.log_tools PROPERTIES LABELS hil TIMEOUT 600 FIXTURES_REQUIRED hil_vm)
+
+# A virtual Table 5: the HIL instability delay of the experiment frame for three numerical masses,
+# bisected (7 VM boots), beside rths-analyze's discrete tau_cr (docs/validation.md).
+add_test(NAME hil.table5
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/table5_hil.py" --bin "${CMAKE_BINARY_DIR}" --steps 7
+          --work "${CMAKE_CURRENT_BINARY_DIR}/table5")
+set_tests_properties(hil.table5 PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm)

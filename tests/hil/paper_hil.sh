@@ -9,6 +9,7 @@
 #         exceeds 1.5 x the no-delay peak.
 # faults: 10 % feedback drops, then 20 ms silence: the reactions of docs/safety.md, and the logs
 #         account for every frame (lost + received = sent).
+# agree_sweep, trip_sweep: the same as agree and trip under the paper's swept sine.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -21,7 +22,7 @@ while [ $# -gt 0 ]; do
     *) echo "paper_hil.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
-[ -n "$bin" ] && [ -n "$work" ] && [ -n "$case_name" ] || { echo "usage: paper_hil.sh --bin BUILD --work DIR --case agree|trip|faults" >&2; exit 2; }
+[ -n "$bin" ] && [ -n "$work" ] && [ -n "$case_name" ] || { echo "usage: paper_hil.sh --bin BUILD --work DIR --case agree|trip|faults|agree_sweep|trip_sweep" >&2; exit 2; }
 rm -rf "$work"; mkdir -p "$work"
 model="$root/examples/paper_2dof.toml"
 record="$root/../shared/data/ground_motions/elcentro_1940_ns_chopra.csv"
@@ -31,10 +32,16 @@ scale=(--force-lsb-n 0.002 --displacement-lsb-m 0.000002)
 
 "$bin/analysis_tool/rths-analyze" limit "$model" --dt "$dt" --margin-s 0.001 --out "$work/limit.json" >/dev/null
 
+# El Centro at 0.5 g, or the paper's swept sine (0.15 g, 1 -> 10 Hz at 0.45 Hz/s).
+guest_exc="/hil/bin/elcentro.csv --scale-g 0.5"; host_exc=("$record" --scale-g 0.5)
 case "$case_name" in
   agree)  delay=0.002; act_extra=""; ctl_extra="--interlock on --limit limit.json" ;;
   trip)   delay=0.007; act_extra=""; ctl_extra="--interlock on --limit limit.json" ;;
   faults) delay=0.002; act_extra="--drop-rate 0.10 --silence 4,0.020"; ctl_extra="--interlock on --limit limit.json" ;;
+  agree_sweep|trip_sweep)
+    guest_exc="sine-sweep"; host_exc=(sine-sweep)
+    if [ "$case_name" = agree_sweep ]; then delay=0.002; else delay=0.007; fi
+    act_extra=""; ctl_extra="--interlock on --limit limit.json" ;;
   *) echo "paper_hil.sh: unknown case $case_name" >&2; exit 2 ;;
 esac
 
@@ -42,12 +49,12 @@ cat > "$work/guest.sh" <<GUEST
 set -e
 cd /tmp
 cp /hil/bin/limit.json .
-rths-actuator /hil/bin/paper_2dof.toml --can vcan0 --excitation /hil/bin/elcentro.csv --scale-g 0.5 \
+rths-actuator /hil/bin/paper_2dof.toml --can vcan0 --excitation $guest_exc \
   --delay-s $delay --dt $dt ${scale[*]} $act_extra --log \$RTHS_HIL_OUT/actuator.log --json \$RTHS_HIL_OUT/actuator.json \
   --idle-exit-s 0.5 --max-run-s 60 > \$RTHS_HIL_OUT/actuator.out 2>&1 &
 apid=\$!
 set +e
-rths-controller /hil/bin/paper_2dof.toml --can vcan0 --excitation /hil/bin/elcentro.csv --scale-g 0.5 --dt $dt \
+rths-controller /hil/bin/paper_2dof.toml --can vcan0 --excitation $guest_exc --dt $dt \
   --duration-s $duration ${scale[*]} $ctl_extra --log \$RTHS_HIL_OUT/controller.log --json \$RTHS_HIL_OUT/controller.json \
   --history \$RTHS_HIL_OUT/controller.csv
 echo "controller exit \$?" > \$RTHS_HIL_OUT/controller.rc
@@ -64,10 +71,10 @@ cat "$out/controller.rc" "$out/actuator.rc"
 cat "$work/vm/stdout" || true
 
 # The offline reference: rig mode at the same delay, interlock off (same ground, same model).
-"$bin/host_sim/rths-sim" emulate "$model" --mode rig --excitation "$record" --scale-g 0.5 --delay-s "$delay" --dt "$dt" \
+"$bin/host_sim/rths-sim" emulate "$model" --mode rig --excitation "${host_exc[@]}" --delay-s "$delay" --dt "$dt" \
   --interlock off --out "$work/rig" --json > "$work/rig.stdout"
-"$bin/host_sim/rths-sim" emulate "$model" --mode rig --excitation "$record" --scale-g 0.5 --delay-s 0 --dt "$dt" \
+"$bin/host_sim/rths-sim" emulate "$model" --mode rig --excitation "${host_exc[@]}" --delay-s 0 --dt "$dt" \
   --interlock off --out "$work/rig0" --json > "$work/rig0.stdout"
 
-/usr/bin/python3 "$here/check_paper_hil.py" --case "$case_name" --out "$out" --rig "$work/rig/history.csv" \
+/usr/bin/python3 "$here/check_paper_hil.py" --case "${case_name%_sweep}" --out "$out" --rig "$work/rig/history.csv" \
   --rig0 "$work/rig0/history.csv" --duration "$duration" | tee "$work/result.txt"

@@ -1,0 +1,149 @@
+#!/usr/bin/python3
+"""A virtual version of the paper's Table 5 (issue 4, section 6) over vcan in the VM.
+
+For the experiment frame (mP = 5.28 kg, 5.8 Hz, 4.4 %) with several numerical masses mN, bisect the
+actuator delay at which the HIL loop (rths-controller + rths-actuator over vcan0, interlock off,
+stroke limit on) goes unstable, and set it beside rths-analyze's discrete tau_cr at dt = 1/2048 s.
+Each bisection step boots the VM once and runs every mass in it. A run is unstable when the
+stroke limit trips or the envelope of x1 grows (log-peak slope over the free vibration after a
+ground pulse > 0).
+Usage: table5_hil.py --bin BUILD --work DIR [--masses 15,25,35] [--steps 6]
+Writes DIR/table5.json and prints the table; exit 1 when a HIL delay is off tau_cr by more than
+--tolerance-ms (default 0.5 ms; the rig adds its 0.1 ms sample lead and the bus to the delay)."""
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+DT = 1.0 / 2048
+SCALE = "--force-lsb-n 0.002 --displacement-lsb-m 0.000002"
+DURATION = 6.0
+
+
+def model_file(work, mass):
+    src = open(os.path.join(ROOT, "examples", "experiment_frame.toml")).read()
+    text = src.replace("mass_kg = 5.28                # mN", f"mass_kg = {mass}                # mN", 1)
+    if text == src:
+        sys.exit("table5_hil.py: examples/experiment_frame.toml has no 'mass_kg = 5.28 # mN' line")
+    path = os.path.join(work, f"frame_mN{mass:g}.toml")
+    open(path, "w").write(text)
+    return path
+
+
+def tau_cr(bin_dir, model):
+    out = subprocess.run([f"{bin_dir}/analysis_tool/rths-analyze", "critical-delay", model, "--method", "discrete-exact",
+                          "--dt", repr(DT), "--json"], check=True, capture_output=True, text=True).stdout
+    r = json.loads(out)["results"][0]
+    return r["tau_cr_s"] if "tau_cr_s" in r else r["first_crossings"][0]["tau_s"]
+
+
+def pulse_csv(work):
+    # A 50 ms half-sine ground pulse of 0.05 g, then 8 s at rest: free vibration of the loop.
+    path = os.path.join(work, "pulse.csv")
+    with open(path, "w") as f:
+        f.write("time_s,accel_g\n")
+        for i in range(int(8.0 / 0.001) + 1):
+            t = i * 0.001
+            f.write(f"{t:.3f},{0.05 * math.sin(math.pi * t / 0.05) if t < 0.05 else 0.0:.6f}\n")
+    return path
+
+
+def growth_rate(path, t0):
+    t, x = [], []
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            t.append(float(row["time_s"]))
+            x.append(abs(float(row["x1_m"])))
+    pts = [(t[k], math.log(x[k])) for k in range(1, len(x) - 1)
+           if t[k] >= t0 and x[k] > x[k - 1] and x[k] >= x[k + 1] and x[k] > 0]
+    if len(pts) < 4:
+        return None
+    n = len(pts)
+    st = sum(p[0] for p in pts); sl = sum(p[1] for p in pts)
+    stt = sum(p[0] ** 2 for p in pts); stl = sum(p[0] * p[1] for p in pts)
+    return (n * stl - st * sl) / (n * stt - st * st)
+
+
+def run_step(bin_dir, work, step, cases):
+    """cases: list of (tag, model, delay). Returns {tag: (unstable, summary)}."""
+    d = os.path.join(work, f"step{step}")
+    os.makedirs(d, exist_ok=True)
+    lines = ["set +e", "O=$RTHS_HIL_OUT"]
+    files = [f"{bin_dir}/host_sim/rths-controller", f"{bin_dir}/host_sim/rths-actuator", os.path.join(work, "pulse.csv")]
+    for tag, model, delay in cases:
+        files.append(model)
+        m = "/hil/bin/" + os.path.basename(model)
+        lines += [
+            f"rths-actuator {m} --can vcan0 --excitation /hil/bin/pulse.csv --delay-s {delay:.7f} {SCALE} --idle-exit-s 0.3 "
+            f"--stroke-limit-m 1 --force-limit-n 1e6 > $O/{tag}.actuator.out 2>&1 &",
+            "apid=$!",
+            f"rths-controller {m} --can vcan0 --excitation /hil/bin/pulse.csv --dt {DT!r} --duration-s {DURATION} "
+            f"--interlock off --stroke-limit-m 0.05 --force-limit-n 1e6 {SCALE} --json $O/{tag}.json --history $O/{tag}.csv "
+            f"> $O/{tag}.out 2>&1",
+            "wait $apid",
+        ]
+    script = os.path.join(d, "guest.sh")
+    open(script, "w").write("\n".join(lines) + "\n")
+    subprocess.run(["bash", os.path.join(HERE, "vm", "run-in-vm.sh"), "--timeout", "900", "--out", os.path.join(d, "vm"),
+                    "--script", script, "--files", *files], check=True, stdout=subprocess.DEVNULL)
+    res = {}
+    for tag, _, delay in cases:
+        s = json.load(open(os.path.join(d, "vm", "files", f"{tag}.json")))
+        g = growth_rate(os.path.join(d, "vm", "files", f"{tag}.csv"), 1.5)
+        unstable = (s["tripped"] and s["trip_reason"] == "stroke_limit") or (g is not None and g > 0.0)
+        res[tag] = (unstable, {"delay_s": delay, "state": s["state"], "trip_reason": s["trip_reason"], "growth_rate_per_s": g,
+                               "lateness_p99_us": s["timing"]["lateness"]["p99_us"],
+                               "command_to_feedback_p50_us": s["timing"]["command_to_feedback"]["p50_us"]})
+    return res
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--masses", default="15,25,35")
+    ap.add_argument("--steps", type=int, default=6)
+    ap.add_argument("--tolerance-ms", type=float, default=0.5)
+    a = ap.parse_args()
+    os.makedirs(a.work, exist_ok=True)
+    pulse_csv(a.work)
+    masses = [float(m) for m in a.masses.split(",")]
+    cases = {}
+    for m in masses:
+        model = model_file(a.work, m)
+        tc = tau_cr(a.bin, model)
+        cases[f"mN{m:g}"] = {"mass_kg": m, "model": model, "tau_cr_s": tc, "lo": 0.7 * tc, "hi": 1.3 * tc, "runs": []}
+    for step in range(a.steps):
+        todo = [(tag, c["model"], 0.5 * (c["lo"] + c["hi"])) for tag, c in cases.items()]
+        for tag, (unstable, info) in run_step(a.bin, a.work, step, todo).items():
+            c = cases[tag]
+            c["runs"].append(info)
+            if unstable:
+                c["hi"] = info["delay_s"]
+            else:
+                c["lo"] = info["delay_s"]
+            print(f"step {step}: {tag} delay {1e3 * info['delay_s']:.3f} ms -> {'unstable' if unstable else 'stable'} "
+                  f"(growth {info['growth_rate_per_s']}, {info['state']} {info['trip_reason']})", flush=True)
+    failures = 0
+    print("| mN [kg] | discrete tau_cr [ms] | HIL instability delay [ms] | difference [ms] |")
+    print("|---|---|---|---|")
+    for tag, c in cases.items():
+        hil = 0.5 * (c["lo"] + c["hi"])
+        c["hil_instability_delay_s"] = hil
+        c["bracket_s"] = [c["lo"], c["hi"]]
+        diff = 1e3 * (hil - c["tau_cr_s"])
+        print(f"| {c['mass_kg']:g} | {1e3 * c['tau_cr_s']:.3f} | {1e3 * hil:.3f} (between {1e3 * c['lo']:.3f} and "
+              f"{1e3 * c['hi']:.3f}) | {diff:+.3f} |")
+        if abs(diff) > a.tolerance_ms:
+            failures += 1
+    json.dump(cases, open(os.path.join(a.work, "table5.json"), "w"), indent=2)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
