@@ -13,8 +13,9 @@ target_compile_definitions(rths_unit_tests PRIVATE
   RTHS_GENERATED_INCLUDE_DIR="${CMAKE_BINARY_DIR}/generated"
   RTHS_ANALYZE_EXE="$<TARGET_FILE:rths-analyze>"
   RTHS_SIM_EXE="$<TARGET_FILE:rths-sim>"
-  RTHS_LOG_EXE="$<TARGET_FILE:rths-log>")
-add_dependencies(rths_unit_tests rths-analyze rths-sim rths-log)
+  RTHS_LOG_EXE="$<TARGET_FILE:rths-log>"
+  RTHS_CONTROLLER_EXE="$<TARGET_FILE:rths-controller>")
+add_dependencies(rths_unit_tests rths-analyze rths-sim rths-log rths-controller)
 
 # Register one ctest test per TEST_GROUP found in the sources.
 set(_groups "")

@@ -65,19 +65,7 @@ nlohmann::json stats_us(const hal::LatenessHistogram& h) {
 template <int N>
 int run_node(const Settings& s) {
   hal::LinuxMonotonicClock clock;
-  hal::SocketCanPort port(clock);
-  if (port.open(s.iface.c_str()) != hal::SocketCanOpenStatus::ok) {
-    std::fprintf(stderr, "rths-controller: %s\n", port.last_error());
-    return kBus;
-  }
-  hal::CandumpLogWriter log;
-  if (!s.log_path.empty()) {
-    if (log.open(s.log_path.c_str(), s.iface.c_str()) != hal::LogOpenStatus::ok) {
-      std::fprintf(stderr, "rths-controller: %s\n", log.last_error());
-      return kBus;
-    }
-    port.set_log_sink(&log);
-  }
+  hal::SocketCanPort port(clock);  // opened once the controller is armed: a refusal needs no bus
 
   auto node = std::make_unique<control::ControllerNode<N, 1, double>>(port, s.protocol, s.dt);
   auto& ctl = node->controller();
@@ -89,6 +77,18 @@ int run_node(const Settings& s) {
                  as == control::ArmStatus::artifact_rejected ? ": " : "",
                  as == control::ArmStatus::artifact_rejected ? limit::describe(ctl.last_arm_check()) : "");
     return kArmRefused;
+  }
+  if (port.open(s.iface.c_str()) != hal::SocketCanOpenStatus::ok) {
+    std::fprintf(stderr, "rths-controller: %s\n", port.last_error());
+    return kBus;
+  }
+  hal::CandumpLogWriter log;
+  if (!s.log_path.empty()) {
+    if (log.open(s.log_path.c_str(), s.iface.c_str()) != hal::LogOpenStatus::ok) {
+      std::fprintf(stderr, "rths-controller: %s\n", log.last_error());
+      return kBus;
+    }
+    port.set_log_sink(&log);
   }
   std::vector<double> samples = s.ground.accel_mps2;
   if (samples.size() > static_cast<std::size_t>(g_record.capacity())) throw BadInput("the ground motion has more than 262144 samples");
@@ -223,6 +223,11 @@ int run(int argc, char** argv) {
   std::string model_path, excitation, limit_path, interlock = "on", compensation = "none";
   double scale_g = 0.0, force_lsb = 0.0, disp_lsb = 0.0, comp_delay = 0.0;
   s.iface = "vcan0";
+  // A run plan is a TOML file of the same settings, keyed by option name (docs/cli.md):
+  //   model = "examples/paper_2dof.toml"   can = "vcan0"   excitation = "elcentro.csv"   scale-g = 0.5
+  // The command line overrides the plan; an unknown key is an error.
+  app.set_config("--plan", "", "Run plan (TOML): the settings below as key = value");
+  app.allow_config_extras(CLI::config_extras_mode::error);
   app.add_option("model", model_path, "Model file (TOML)")->required();
   app.add_option("--can", s.iface, "CAN interface")->capture_default_str();
   app.add_option("--excitation", excitation, "sine-sweep or a CSV time_s,accel_g")->required();
@@ -244,6 +249,9 @@ int run(int argc, char** argv) {
   app.add_option("--wait-node-s", s.wait_node_s, "How long to wait for the actuator node")->capture_default_str();
   try {
     app.parse(argc, argv);
+  } catch (const CLI::ConfigError& e) {
+    std::fprintf(stderr, "rths-controller: run plan: %s (a setting this program does not have, or a malformed line)\n", e.what());
+    return kBadInput;
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kBadInput;
   }

@@ -229,12 +229,13 @@ void ActuatorNode::send_feedback(double now_s, const Eigen::VectorXd& x, const E
     ++counters_.feedback_dropped;
     return;
   }
-  if (cfg_.faults.feedback_corrupt_rate > 0.0 && uniform_(fault_rng_) < cfg_.faults.feedback_corrupt_rate) {
-    frame.data[frame.len - 1] ^= 0x10;  // a payload bit: the CRC no longer matches
-    ++counters_.feedback_corrupted;
-  }
+  const bool corrupt = cfg_.faults.feedback_corrupt_rate > 0.0 && uniform_(fault_rng_) < cfg_.faults.feedback_corrupt_rate;
+  if (corrupt) frame.data[frame.len - 1] ^= 0x10;  // a payload bit: the CRC no longer matches
   if (silent(now_s)) ++counters_.feedback_silenced;
-  if (send(frame, now_s)) ++counters_.feedback_sent;
+  if (send(frame, now_s)) {
+    ++counters_.feedback_sent;
+    if (corrupt) ++counters_.feedback_corrupted;  // counted only when it went out
+  }
 }
 
 void ActuatorNode::send_status(double t) {

@@ -104,6 +104,8 @@ def main():
         # frames) hides whole multiples of 16; the last answer may be in flight when the controller stops.
         print(f"node meant {meant} (sent + dropped + silenced {act['feedback_silenced']}); controller saw {seen}: "
               f"difference {gap} (whole 16-frame wraps of the counter, plus at most 1 in flight)")
+        print(f"bad CRC: controller counted {fb['bad_crc']}, node corrupted {act['feedback_corrupted']}")
+        check(abs(fb["bad_crc"] - act["feedback_corrupted"]) <= 1, "every corrupted frame failed the CRC check")
         check(gap >= 0 and (gap % 16 in (0, 1)) and gap <= 16 * (act["feedback_silenced"] // 16) + 1,
               "the sequence numbers account for every feedback frame")
     # The logs: every frame one node sent, the other received (but for one in flight at the end).

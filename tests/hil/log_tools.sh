@@ -18,8 +18,18 @@ O=\$RTHS_HIL_OUT
 rths-actuator /hil/bin/paper_2dof.toml --can vcan0 --excitation sine-sweep --delay-s 0.002 $scale --idle-exit-s 0.3 \
   --log \$O/actuator.log --json \$O/actuator.json > \$O/actuator.out 2>&1 &
 apid=\$!
-rths-controller /hil/bin/paper_2dof.toml --can vcan0 --excitation sine-sweep --dt 0.00048828125 --duration-s 2 \
-  --interlock off $scale --log \$O/controller.log --json \$O/controller.json > \$O/controller.out 2>&1
+# The controller from a run plan (TOML), as a lab would keep it with the test's files.
+cat > /tmp/plan.toml <<PLAN
+model = "/hil/bin/paper_2dof.toml"
+can = "vcan0"
+excitation = "sine-sweep"
+dt = 0.00048828125
+duration-s = 2.0
+interlock = "off"
+force-lsb-n = 0.002
+displacement-lsb-m = 0.000002
+PLAN
+rths-controller --plan /tmp/plan.toml --log \$O/controller.log --json \$O/controller.json > \$O/controller.out 2>&1
 wait \$apid
 # canplayer: the controller's log back onto the bus (the T frames; canplayer sends every frame of
 # the log, so keep only the T lines and strip the direction it does not know).

@@ -7,7 +7,7 @@
 # agree:  El Centro 0.5 g, 2 ms delay, interlock on: COMPLETED, and x1 within 2 % RMS of rig mode.
 # trip:   El Centro 0.5 g, 7 ms delay (above the discrete tau_cr 6.22 ms): TRIPPED before any |x1|
 #         exceeds 1.5 x the no-delay peak.
-# faults: 10 % feedback drops, then 20 ms silence: the reactions of docs/safety.md, and the logs
+# faults: 10 % feedback drops, 1 % corrupted, then 20 ms silence: the reactions of docs/safety.md, and the logs
 #         account for every frame (lost + received = sent).
 # agree_sweep, trip_sweep: the same as agree and trip under the paper's swept sine.
 set -euo pipefail
@@ -37,7 +37,7 @@ guest_exc="/hil/bin/elcentro.csv --scale-g 0.5"; host_exc=("$record" --scale-g 0
 case "$case_name" in
   agree)  delay=0.002; act_extra=""; ctl_extra="--interlock on --limit limit.json" ;;
   trip)   delay=0.007; act_extra=""; ctl_extra="--interlock on --limit limit.json" ;;
-  faults) delay=0.002; act_extra="--drop-rate 0.10 --silence 4,0.020"; ctl_extra="--interlock on --limit limit.json" ;;
+  faults) delay=0.002; act_extra="--drop-rate 0.10 --corrupt-rate 0.01 --silence 4,0.020"; ctl_extra="--interlock on --limit limit.json" ;;
   agree_sweep|trip_sweep)
     guest_exc="sine-sweep"; host_exc=(sine-sweep)
     if [ "$case_name" = agree_sweep ]; then delay=0.002; else delay=0.007; fi
