@@ -7,26 +7,15 @@
 #include <sstream>
 #include <string>
 
+#include "command_runner.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
+using Result = rths::test::CommandResult;
 
-Result controller(const std::string& args, const std::string& dir) {
-  const std::string cmd = std::string("'") + RTHS_CONTROLLER_EXE + "' " + args + " >'" + dir + "/out.txt' 2>&1";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(dir + "/out.txt");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
-  return r;
-}
+Result controller(const std::string& args, const std::string& dir) { return rths::test::run_command(RTHS_CONTROLLER_EXE, args, dir); }
 
 }  // namespace
 

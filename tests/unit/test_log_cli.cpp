@@ -13,30 +13,17 @@
 #include "rths/hal/candump_format.hpp"
 #include "rths/protocol/messages.hpp"
 
+#include "command_runner.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 using namespace rths;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
+using Result = rths::test::CommandResult;
 
-Result rths_log(const std::string& args, const std::string& dir) {
-  const std::string cmd = std::string("'") + RTHS_LOG_EXE + "' " + args + " >'" + dir + "/out.txt' 2>'" + dir + "/err.txt'";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  for (const char* name : {"/out.txt", "/err.txt"}) {  // one stream each: an empty one would fail the other
-    std::ifstream in(dir + name);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    r.output += ss.str();
-  }
-  return r;
-}
+Result rths_log(const std::string& args, const std::string& dir) { return rths::test::run_command(RTHS_LOG_EXE, args, dir); }
 
 // 40 ticks of command (T) and feedback (R) frames, every 5th feedback with a bad CRC, frame 20's
 // feedback missing; written with the formatter the log writer uses.

@@ -9,26 +9,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "command_runner.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
+using Result = rths::test::CommandResult;
 
-Result sim(const std::string& args, const std::string& dir) {
-  const std::string cmd = std::string("'") + RTHS_SIM_EXE + "' " + args + " >'" + dir + "/out.txt' 2>&1";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(dir + "/out.txt");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
-  return r;
-}
+Result sim(const std::string& args, const std::string& dir) { return rths::test::run_command(RTHS_SIM_EXE, args, dir); }
 
 std::string read_all(const std::string& path) {
   std::ifstream in(path);
