@@ -50,3 +50,8 @@ add_test(NAME hil.table5
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/table5_hil.py" --bin "${CMAKE_BINARY_DIR}" --steps 7
           --work "${CMAKE_CURRENT_BINARY_DIR}/table5")
 set_tests_properties(hil.table5 PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm)
+
+# run-in-vm.sh --mode native|auto, tested on a kernel that has vcan: inside the VM.
+add_test(NAME hil.native_mode
+  COMMAND bash "${_vm}/native_mode.sh" --work "${CMAKE_CURRENT_BINARY_DIR}/native_mode")
+set_tests_properties(hil.native_mode PROPERTIES LABELS hil TIMEOUT 600 FIXTURES_REQUIRED hil_vm)

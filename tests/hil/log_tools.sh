@@ -15,12 +15,12 @@ scale="--force-lsb-n 0.002 --displacement-lsb-m 0.000002"
 cat > "$work/guest.sh" <<GUEST
 set -e
 O=\$RTHS_HIL_OUT
-rths-actuator /hil/bin/paper_2dof.toml --can vcan0 --excitation sine-sweep --delay-s 0.002 $scale --idle-exit-s 0.3 \
+rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation sine-sweep --delay-s 0.002 $scale --idle-exit-s 0.3 \
   --log \$O/actuator.log --json \$O/actuator.json > \$O/actuator.out 2>&1 &
 apid=\$!
 # The controller from a run plan (TOML), as a lab would keep it with the test's files.
-cat > /tmp/plan.toml <<PLAN
-model = "/hil/bin/paper_2dof.toml"
+cat > \$TMPDIR/plan.toml <<PLAN
+model = "\$RTHS_HIL_FILES/paper_2dof.toml"
 can = "vcan0"
 excitation = "sine-sweep"
 dt = 0.00048828125
@@ -29,15 +29,15 @@ interlock = "off"
 force-lsb-n = 0.002
 displacement-lsb-m = 0.000002
 PLAN
-rths-controller --plan /tmp/plan.toml --log \$O/controller.log --json \$O/controller.json > \$O/controller.out 2>&1
+rths-controller --plan \$TMPDIR/plan.toml --log \$O/controller.log --json \$O/controller.json > \$O/controller.out 2>&1
 wait \$apid
 # canplayer: the controller's log back onto the bus (the T frames; canplayer sends every frame of
 # the log, so keep only the T lines and strip the direction it does not know).
-grep ' T\$' \$O/controller.log | sed 's/ T\$//' > /tmp/controller_tx.log
+grep ' T\$' \$O/controller.log | sed 's/ T\$//' > \$TMPDIR/controller_tx.log
 candump -L vcan0 > \$O/canplayer_rx.log &
 cpid=\$!
 sleep 0.2
-canplayer -I /tmp/controller_tx.log vcan0=vcan0
+canplayer -I \$TMPDIR/controller_tx.log vcan0=vcan0
 sleep 0.2
 kill \$cpid
 candump -L vcan0 > \$O/rthslog_rx.log &

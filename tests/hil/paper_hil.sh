@@ -33,7 +33,7 @@ scale=(--force-lsb-n 0.002 --displacement-lsb-m 0.000002)
 "$bin/analysis_tool/rths-analyze" limit "$model" --dt "$dt" --margin-s 0.001 --out "$work/limit.json" >/dev/null
 
 # El Centro at 0.5 g, or the paper's swept sine (0.15 g, 1 -> 10 Hz at 0.45 Hz/s).
-guest_exc="/hil/bin/elcentro.csv --scale-g 0.5"; host_exc=("$record" --scale-g 0.5)
+guest_exc="\$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5"; host_exc=("$record" --scale-g 0.5)
 case "$case_name" in
   agree)  delay=0.002; act_extra=""; ctl_extra="--interlock on --limit limit.json" ;;
   trip)   delay=0.007; act_extra=""; ctl_extra="--interlock on --limit limit.json" ;;
@@ -47,14 +47,14 @@ esac
 
 cat > "$work/guest.sh" <<GUEST
 set -e
-cd /tmp
-cp /hil/bin/limit.json .
-rths-actuator /hil/bin/paper_2dof.toml --can vcan0 --excitation $guest_exc \
+cd "\$TMPDIR"
+cp "\$RTHS_HIL_FILES/limit.json" .
+rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation $guest_exc \
   --delay-s $delay --dt $dt ${scale[*]} $act_extra --log \$RTHS_HIL_OUT/actuator.log --json \$RTHS_HIL_OUT/actuator.json \
   --idle-exit-s 0.5 --max-run-s 60 > \$RTHS_HIL_OUT/actuator.out 2>&1 &
 apid=\$!
 set +e
-rths-controller /hil/bin/paper_2dof.toml --can vcan0 --excitation $guest_exc --dt $dt \
+rths-controller \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation $guest_exc --dt $dt \
   --duration-s $duration ${scale[*]} $ctl_extra --log \$RTHS_HIL_OUT/controller.log --json \$RTHS_HIL_OUT/controller.json \
   --history \$RTHS_HIL_OUT/controller.csv
 echo "controller exit \$?" > \$RTHS_HIL_OUT/controller.rc

@@ -77,12 +77,12 @@ def run_step(bin_dir, work, step, cases):
     files = [f"{bin_dir}/host_sim/rths-controller", f"{bin_dir}/host_sim/rths-actuator", os.path.join(work, "pulse.csv")]
     for tag, model, delay in cases:
         files.append(model)
-        m = "/hil/bin/" + os.path.basename(model)
+        m = "$RTHS_HIL_FILES/" + os.path.basename(model)
         lines += [
-            f"rths-actuator {m} --can vcan0 --excitation /hil/bin/pulse.csv --delay-s {delay:.7f} {SCALE} --idle-exit-s 0.3 "
+            f"rths-actuator {m} --can vcan0 --excitation $RTHS_HIL_FILES/pulse.csv --delay-s {delay:.7f} {SCALE} --idle-exit-s 0.3 "
             f"--stroke-limit-m 1 --force-limit-n 1e6 > $O/{tag}.actuator.out 2>&1 &",
             "apid=$!",
-            f"rths-controller {m} --can vcan0 --excitation /hil/bin/pulse.csv --dt {DT!r} --duration-s {DURATION} "
+            f"rths-controller {m} --can vcan0 --excitation $RTHS_HIL_FILES/pulse.csv --dt {DT!r} --duration-s {DURATION} "
             f"--interlock off --stroke-limit-m 0.05 --force-limit-n 1e6 {SCALE} --json $O/{tag}.json --history $O/{tag}.csv "
             f"> $O/{tag}.out 2>&1",
             "wait $apid",

@@ -4,6 +4,11 @@
 #
 #   run-in-vm.sh --files FILE... --script GUEST_SCRIPT --out HOST_DIR
 #                [--timeout SECONDS] [--mem MIB] [--modules MODULE...] [--verbose]
+#                [--mode auto|vm|native]
+# --mode (or RTHS_HIL_MODE): native runs the script right here, on this machine's kernel, when it
+# has a CAN interface vcan0 that is up (or, as root, can make one: modprobe vcan); vm always boots
+# the VM; auto (the default) takes native when it can. Scripts find the listed files in
+# $RTHS_HIL_FILES (/hil/bin in the VM, a staging folder natively) and write results to $RTHS_HIL_OUT.
 #
 # Exit status: the guest script's own exit status when it ran to its end; otherwise
 #   120 the VM did not boot (the guest's init never started)
@@ -30,7 +35,7 @@ die() { say "error: $*"; exit "$EXIT_HARNESS"; }
 usage() { awk 'NR > 1 && /^# shellcheck/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "${BASH_SOURCE[0]}"; }
 
 # ---- arguments ----------------------------------------------------------------------------------
-files=() extra_modules=() script="" out="" timeout_s=300 mem=512 verbose=0
+files=() extra_modules=() script="" out="" timeout_s=300 mem=512 verbose=0 mode=${RTHS_HIL_MODE:-auto}
 while [ $# -gt 0 ]; do
   case "$1" in
     --files)
@@ -44,6 +49,7 @@ while [ $# -gt 0 ]; do
     --timeout) [ $# -ge 2 ] || die "--timeout needs seconds"; timeout_s=$2; shift 2 ;;
     --mem)     [ $# -ge 2 ] || die "--mem needs MiB"; mem=$2; shift 2 ;;
     --verbose) verbose=1; shift ;;
+    --mode)    [ $# -ge 2 ] || die "--mode needs auto, vm or native"; mode=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) usage >&2; die "unknown argument: $1" ;;
   esac
@@ -56,6 +62,61 @@ if ! [[ "$timeout_s" =~ ^[0-9]+$ ]] || [ "$timeout_s" -eq 0 ]; then
 fi
 if ! [[ "$mem" =~ ^[0-9]+$ ]] || [ "$mem" -lt 64 ]; then
   die "--mem must be an integer number of MiB >= 64"
+fi
+
+case "$mode" in auto|vm|native) ;; *) die "--mode must be auto, vm or native (got '$mode')" ;; esac
+
+# ---- native: this kernel has vcan ---------------------------------------------------------------
+host_vcan_up() {
+  local ipcmd
+  ipcmd=$(command -v ip || true)
+  [ -n "$ipcmd" ] || return 1
+  if ! "$ipcmd" link show vcan0 >/dev/null 2>&1; then
+    [ "$(id -u)" -eq 0 ] || return 1
+    modprobe vcan 2>/dev/null || true
+    "$ipcmd" link add dev vcan0 type vcan 2>/dev/null || return 1
+  fi
+  "$ipcmd" link show vcan0 2>/dev/null | grep -q "state UP\|,UP" && return 0
+  [ "$(id -u)" -eq 0 ] && "$ipcmd" link set vcan0 up 2>/dev/null
+}
+run_native() {
+  mkdir -p "$out"
+  rm -rf "$out/files" "$out/stdout" "$out/stderr" "$out/exit_code" "$out/status" "$out/timing.txt" "$out/native"
+  mkdir -p "$out/files" "$out/native/bin" "$out/native/tmp"
+  local spec src dest rel
+  for spec in "${files[@]}"; do
+    src=${spec%%=*}
+    if [ "$src" != "$spec" ]; then dest=${spec#*=}; else dest=/hil/bin/$(basename "$src"); fi
+    [ -e "$src" ] || die "no such file: $src"
+    case "$dest" in
+      /hil/bin/*) rel=${dest#/hil/bin/} ;;
+      *) die "native mode stages files under \$RTHS_HIL_FILES only; $spec names another guest path (use --mode vm)" ;;
+    esac
+    mkdir -p "$(dirname "$out/native/bin/$rel")"
+    cp -a "$src" "$out/native/bin/$rel"
+  done
+  local t0 rc
+  t0=$EPOCHREALTIME
+  set +e
+  ( cd "$out/native/tmp" && RTHS_HIL_OUT="$(cd "$out/files" && pwd)" RTHS_HIL_FILES="$(cd "$out/native/bin" && pwd)" \
+      PATH="$(cd "$out/native/bin" && pwd):$PATH" TMPDIR="$(pwd)" \
+      timeout -k 5 "$timeout_s" sh "$(realpath "$script")" >"$out/stdout" 2>"$out/stderr" )
+  rc=$?
+  set -e
+  printf 'native_script_s %s\n' "$(awk -v a="$t0" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.3f", b - a }')" >"$out/timing.txt"
+  if [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ]; then
+    printf 'timeout native: timeout after %s s; the script was killed\n' "$timeout_s" >"$out/status"
+    say "timeout: the native script was killed after $timeout_s s"
+    exit "$EXIT_TIMEOUT"
+  fi
+  printf '%s\n' "$rc" >"$out/exit_code"
+  if [ "$rc" -eq 0 ]; then printf 'ok native: script exited 0\n' >"$out/status"; else printf 'script-failed native: script exited %s\n' "$rc" >"$out/status"; fi
+  say "native run on this kernel's vcan0: script exited $rc ($(sed -n 's/^native_script_s //p' "$out/timing.txt") s)"
+  exit "$rc"
+}
+if [ "$mode" = native ] || { [ "$mode" = auto ] && host_vcan_up; }; then
+  [ "$mode" = auto ] || host_vcan_up || die "--mode native: this kernel has no usable vcan0 (modprobe vcan; ip link add dev vcan0 type vcan; ip link set vcan0 up)"
+  run_native
 fi
 
 qemu=${RTHS_HIL_QEMU:-qemu-system-x86_64}
