@@ -19,13 +19,23 @@ option(RTHS_WERROR "Treat compiler warnings as errors" OFF)
 option(RTHS_BUILD_TESTS "Build the unit tests" ON)
 option(RTHS_BUILD_BENCHMARKS "Build the benchmark harnesses" ON)
 
+# Bare metal (CMAKE_SYSTEM_NAME Generic, e.g. the cortex-m4 preset): the firmware core and the HAL
+# interfaces only; the host programs and the tests need an OS.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(RTHS_BARE_METAL ON)
+  set(RTHS_BUILD_TESTS OFF)
+  set(RTHS_BUILD_BENCHMARKS OFF)
+endif()
+
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(hal)
 add_subdirectory(firmware)
-add_subdirectory(analysis_tool)
-add_subdirectory(host_sim)
+if(NOT RTHS_BARE_METAL)
+  add_subdirectory(analysis_tool)
+  add_subdirectory(host_sim)
+endif()
 
 if(RTHS_BUILD_TESTS)
   enable_testing()

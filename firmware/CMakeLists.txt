@@ -16,6 +16,13 @@ configure_file(include/rths/version.hpp.in ${CMAKE_BINARY_DIR}/generated/rths/ve
 target_include_directories(rths_firmware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(rths_firmware PUBLIC Eigen3::Eigen rths_hal PRIVATE rths_warnings)
 
+if(RTHS_BARE_METAL)
+  # On the target the library itself is the firmware: Eigen may not allocate (the toolchain file
+  # adds -fno-exceptions -fno-rtti -fno-threadsafe-statics).
+  target_compile_definitions(rths_firmware PUBLIC EIGEN_NO_MALLOC)
+  return()
+endif()
+
 # The same sources compiled as the firmware targets compile them: no exceptions, no RTTI, Eigen
 # forbidden to allocate. Part of every build, so host work cannot slip in something that would
 # break the microcontroller build.

@@ -4,8 +4,10 @@ target_include_directories(rths_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/includ
 
 # The candump log format (formatter and strict parser): portable, no heap, no OS calls. Used by
 # the Linux log writer, the rths-log tool and the parser's fuzz target; firmware does not link it.
-add_library(rths_hal_candump STATIC src/candump_format.cpp)
-target_link_libraries(rths_hal_candump PUBLIC rths_hal PRIVATE rths_warnings)
+if(NOT RTHS_BARE_METAL)
+  add_library(rths_hal_candump STATIC src/candump_format.cpp)
+  target_link_libraries(rths_hal_candump PUBLIC rths_hal PRIVATE rths_warnings)
+endif()
 
 # The Linux side: SocketCAN port, monotonic clock and absolute-time tick, real-time setup, candump
 # log writer. Firmware never includes or links this.

@@ -37,3 +37,8 @@ endforeach()
 add_subdirectory(dbc)
 
 add_subdirectory(hil)
+
+# The firmware core cross-built for a Cortex-M4F (docs/cross-compiling.md).
+add_test(NAME cross.cortex_m4_build
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/cortex_m4_build.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/cortex-m4")
+set_tests_properties(cross.cortex_m4_build PROPERTIES LABELS cross TIMEOUT 900)
