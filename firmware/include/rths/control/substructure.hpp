@@ -22,7 +22,7 @@
 // Cost per tick: about 4 N^2 + 3 N R multiply-adds. No heap, no exceptions.
 
 #include <Eigen/Core>
-#include <Eigen/LU>
+#include "rths/control/small_lu.hpp"
 #include <cmath>
 
 namespace rths::control {
@@ -72,12 +72,13 @@ class GuiLambdaSubstructure {
       return ConfigureResult::not_finite;
     // Singular when the reciprocal condition estimate is at rounding level (or the matrix is 0).
     constexpr double kMinRcond = 1e-13;
-    const Eigen::PartialPivLU<Eigen::Matrix<double, N, N>> mass_lu(p.mass);
-    if (!(mass_lu.rcond() > kMinRcond)) return ConfigureResult::singular_mass;
+    SmallLu<N> mass_lu;
+    if (!mass_lu.factor(p.mass) || !(mass_lu.rcond() > kMinRcond)) return ConfigureResult::singular_mass;
     const Eigen::Matrix<double, N, N> X = 2.0 * lam * p.mass + lam * dt * p.alpha_damping + 2.0 * dt * dt * p.alpha_stiffness;
-    const Eigen::PartialPivLU<Eigen::Matrix<double, N, N>> x_lu(X);
-    if (!(x_lu.rcond() > kMinRcond)) return ConfigureResult::singular_alpha;
-    const Eigen::Matrix<double, N, N> alpha = x_lu.solve(2.0 * lam * p.mass);
+    SmallLu<N> x_lu;
+    if (!x_lu.factor(X) || !(x_lu.rcond() > kMinRcond)) return ConfigureResult::singular_alpha;
+    const Eigen::Matrix<double, N, N> rhs = 2.0 * lam * p.mass;
+    const Eigen::Matrix<double, N, N> alpha = x_lu.solve(rhs);
     const Eigen::Matrix<double, N, N> minv = mass_lu.inverse();
 
     dt_ = Scalar(dt);
