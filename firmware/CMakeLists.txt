@@ -20,8 +20,10 @@ if(RTHS_BARE_METAL)
   # On the target the library itself is the firmware: Eigen may not allocate (the toolchain file
   # adds -fno-exceptions -fno-rtti -fno-threadsafe-statics).
   target_compile_definitions(rths_firmware PUBLIC EIGEN_NO_MALLOC)
+  add_subdirectory(bare_metal)
   return()
 endif()
+add_subdirectory(bare_metal)
 
 # The same sources compiled as the firmware targets compile them: no exceptions, no RTTI, Eigen
 # forbidden to allocate. Part of every build, so host work cannot slip in something that would

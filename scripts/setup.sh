@@ -14,6 +14,7 @@ packages=(
   python3 python3-canmatrix  # tests: HIL result checks; a real DBC tool loads firmware/protocol/rths.dbc
   can-utils python3-can  # tests: our candump logs load in log2asc, canplayer and python-can
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M4F cross build
+  qemu-system-arm        # tests: the Cortex-M4F example on an emulated mps2-an386 board
 )
 
 missing=()

@@ -41,4 +41,8 @@ add_subdirectory(hil)
 # The firmware core cross-built for a Cortex-M4F (docs/cross-compiling.md).
 add_test(NAME cross.cortex_m4_build
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/cortex_m4_build.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/cortex-m4")
-set_tests_properties(cross.cortex_m4_build PROPERTIES LABELS cross TIMEOUT 900)
+set_tests_properties(cross.cortex_m4_build PROPERTIES LABELS cross TIMEOUT 900 FIXTURES_SETUP cortex_m4)
+# Its example image on qemu's mps2-an386, against the host double-precision build.
+add_test(NAME cross.cortex_m4_example
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/m4_example.sh" "${CMAKE_CURRENT_BINARY_DIR}/cortex-m4" "${CMAKE_BINARY_DIR}")
+set_tests_properties(cross.cortex_m4_example PROPERTIES LABELS cross TIMEOUT 600 FIXTURES_REQUIRED cortex_m4)

@@ -3,10 +3,11 @@
 # the "cortex-m4" preset) with warnings as errors, its section sizes reported, and its objects
 # checked for heap, exception and atexit references.
 #   cortex_m4_build.sh SOURCE_DIR BINARY_DIR
-# The codec, CRC, hash and limit objects must reference none. controller_check.cpp.obj (the
-# whole controller instantiated) still references malloc/free (Eigen's blocked solver at
-# configure()), operator delete (deleting destructors of the HAL interfaces) and __aeabi_atexit
-# (static objects with destructors): issue 5 removes them; until then they are listed, not failed.
+# The library's objects must reference none, except the two build-check objects, which instantiate
+# the whole controller and its node as static objects: their references to operator delete (the
+# deleting destructors of the virtual HAL interfaces) and __aeabi_atexit (static destructors) are
+# listed. An application resolves them as firmware/bare_metal/startup.cpp does (delete traps,
+# atexit is a no-op); malloc, exceptions and thread-safe statics are never allowed.
 set -euo pipefail
 src="$1" bin="$2"
 rm -rf "$bin"
@@ -20,8 +21,12 @@ fail=0
 while read -r obj; do
   bad=$(arm-none-eabi-nm -u "$bin/$obj" 2>/dev/null | awk '{print $2}' | grep -E "$forbidden" | tr '\n' ' ' || true)
   case "$obj" in
-    *controller_check.cpp.obj|*q_format_check.cpp.obj) echo "known, issue 5: $(basename "$obj"): ${bad:-none}" ;;
+    *controller_check.cpp.obj|*q_format_check.cpp.obj)
+      echo "build check $(basename "$obj"): ${bad:-none}"
+      if echo "$bad" | grep -qE 'malloc|free|calloc|realloc|_Znw|_Zna|__cxa_allocate|__cxa_throw|__gxx_personality|__cxa_guard'; then
+        echo "FAIL $(basename "$obj") needs a heap, exceptions or guarded statics"; fail=1
+      fi ;;
     *) if [ -n "$bad" ]; then echo "FAIL $(basename "$obj") references $bad"; fail=1; else echo "ok   $(basename "$obj")"; fi ;;
   esac
-done < <(cd "$bin" && find firmware -name '*.obj' | sort)
+done < <(cd "$bin" && find firmware/CMakeFiles/rths_firmware.dir -name '*.obj' | sort)
 exit $fail

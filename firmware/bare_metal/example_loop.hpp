@@ -1,0 +1,186 @@
+#pragma once
+// The bare-metal example's whole test, shared by the Cortex-M4F image (m4_main.cpp, Scalar =
+// float on the FPU) and the host reference build (host_main.cpp, Scalar = double):
+//   - the paper's 2-DOF model: the lower story numerical (ControllerNode), the upper story a
+//     1 kg / 5 Hz / 4.4 % specimen;
+//   - the controller talks to the actuator through RegisterCan, i.e. through a CAN controller's
+//     registers; PeripheralModel serves those registers as the bus and the actuator node would
+//     (it reads the transmit mailboxes, moves the specimen one tick late, and queues a feedback
+//     frame in the receive FIFO);
+//   - the ground motion is the recorded El Centro N-S accelerogram (generated el_centro_record.hpp)
+//     scaled to 0.5 g, preloaded in a GroundMotionBuffer.
+// It prints one line every 32 ticks: "tick x1_nm command_nm force_mN" (integers), then a summary.
+// No heap: every object lives in static storage or on the stack, sized at compile time.
+
+#include <cmath>
+#include <cstdint>
+
+#include "el_centro_record.hpp"
+#include "register_can.hpp"
+#include "rths/control/controller_node.hpp"
+#include "rths/control/ground_source.hpp"
+
+namespace rths::bare_metal {
+
+inline constexpr double kDt = 1.0 / 2048;
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr int kTicks = 4 * 2048;  // 4 s of the record
+inline constexpr int kPrintEvery = 32;
+
+// Writes decimal integers without the C library's formatted output (which may allocate).
+class LineWriter {
+ public:
+  void integer(std::int64_t v) {
+    char tmp[24];
+    int n = 0;
+    const bool neg = v < 0;
+    std::uint64_t u = neg ? static_cast<std::uint64_t>(-(v + 1)) + 1 : static_cast<std::uint64_t>(v);
+    do {
+      tmp[n++] = static_cast<char>('0' + u % 10);
+      u /= 10;
+    } while (u != 0);
+    if (neg) put('-');
+    while (n > 0) put(tmp[--n]);
+  }
+  void text(const char* s) {
+    while (*s) put(*s++);
+  }
+  const char* line() {
+    buf_[len_] = '\0';
+    len_ = 0;
+    return buf_;
+  }
+
+ private:
+  void put(char c) {
+    if (len_ < static_cast<int>(sizeof buf_) - 1) buf_[len_++] = c;
+  }
+  char buf_[160] = {};
+  int len_ = 0;
+};
+
+// The CAN peripheral and everything behind it: the bus, the actuator node, the specimen.
+class PeripheralModel {
+ public:
+  PeripheralModel(CanRegisters& regs, const protocol::Config& cfg) : r_(regs), cfg_(cfg) {}
+
+  // One tick of the rig after the controller's tick: take the transmitted frames, move the
+  // actuator to the last command over the tick (16 semi-implicit sub-steps of the specimen), and
+  // queue the feedback frame.
+  void tick(double ag) {
+    for (CanMailbox& m : r_.tx) {
+      if (m.flag == 0) continue;
+      hal::CanFrame f{};
+      f.id = m.id;
+      f.len = static_cast<std::uint8_t>(m.length);
+      for (int i = 0; i < 8; ++i) f.data[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(m.data[i / 4] >> (8 * (i % 4)));
+      m.flag = 0;
+      protocol::Command cmd;
+      if (protocol::decode_command(f, cfg_, cmd) == protocol::DecodeResult::ok) target_ = cmd.displacement_m[0];
+    }
+    const int sub = 16;
+    const double h = kDt / sub, b0 = base_, bd = (target_ - b0) / kDt;
+    for (int i = 1; i <= sub; ++i) {
+      const double b = b0 + (target_ - b0) * i / sub;
+      v_ += h * ((-k_ * (x_ - b) - c_ * (v_ - bd)) - ag);
+      x_ += h * v_;
+    }
+    base_ = target_;
+    force_ = k_ * (x_ - base_) + c_ * (v_ - bd);
+    protocol::Feedback fb;
+    fb.counter = counter_;
+    counter_ = static_cast<std::uint8_t>((counter_ + 1) % 16);
+    fb.force_n[0] = force_;
+    fb.displacement_m[0] = base_;
+    hal::CanFrame out{};
+    if (protocol::encode_feedback(fb, cfg_, out) != protocol::EncodeResult::ok) return;
+    CanMailbox& slot = r_.rx_fifo[write_ % 3];
+    if (slot.flag != 0) {
+      r_.rx_overruns = r_.rx_overruns + 1;
+      return;
+    }
+    slot.id = out.id;
+    slot.length = out.len;
+    std::uint32_t words[2] = {0, 0};
+    for (int i = 0; i < out.len; ++i) words[i / 4] |= std::uint32_t{out.data[static_cast<std::size_t>(i)]} << (8 * (i % 4));
+    slot.data[0] = words[0];
+    slot.data[1] = words[1];
+    slot.flag = 1;
+    ++write_;
+  }
+  double force() const { return force_; }
+
+ private:
+  CanRegisters& r_;
+  protocol::Config cfg_;
+  double k_ = 4.0 * kPi * kPi * 25.0, c_ = 2.0 * 0.044 * std::sqrt(4.0 * kPi * kPi * 25.0);
+  double base_ = 0.0, target_ = 0.0, x_ = 0.0, v_ = 0.0, force_ = 0.0;
+  std::uint8_t counter_ = 0;
+  std::uint32_t write_ = 0;
+};
+
+inline protocol::Config bench_protocol() {
+  protocol::Config cfg;
+  cfg.scaling.force_lsb_n = 2e-3;  // the 1 kg bench model (tens of newtons)
+  cfg.scaling.displacement_lsb_m = 2e-6;
+  return cfg;
+}
+
+// Everything the example needs, in one object for static storage (a microcontroller's stack is
+// small). On a board `regs` would be the CAN peripheral at its address.
+template <typename Scalar>
+struct ExampleStorage {
+  CanRegisters regs{};
+  double scaled[kElCentroSamples] = {};
+  control::GroundMotionBuffer<kElCentroSamples> record;
+  RegisterCan port{regs};
+  control::ControllerNode<1, 1, Scalar> node{port, bench_protocol(), kDt};
+};
+
+// Runs the test; emit(line) is called for every output line. Returns 0 when the run completed.
+template <typename Scalar, typename Emit>
+int run_example(ExampleStorage<Scalar>& s, Emit emit) {
+  // The record scaled to 0.5 g (m/s^2), in place.
+  double pga = 0.0;
+  for (int i = 0; i < kElCentroSamples; ++i) pga = std::fabs(kElCentroAccelG[i]) > pga ? std::fabs(kElCentroAccelG[i]) : pga;
+  for (int i = 0; i < kElCentroSamples; ++i) s.scaled[i] = kElCentroAccelG[i] * (0.5 / pga) * 9.80665;
+  LineWriter w;
+  if (!s.record.load(s.scaled, kElCentroSamples, kElCentroStepS)) {
+    emit("error: the record did not load");
+    return 2;
+  }
+
+  const double k = 4.0 * kPi * kPi * 25.0, c = 2.0 * 0.044 * std::sqrt(k);
+  const model::Story stories[2] = {{1.0, k, c, model::Substructure::numerical, model::Substructure::numerical},
+                                   {1.0, k, c, model::Substructure::physical, model::Substructure::physical}};
+  PeripheralModel rig(s.regs, bench_protocol());
+  control::ControllerNode<1, 1, Scalar>& node = s.node;
+  control::ControllerConfig cc;
+  cc.interlock = false;
+  if (node.controller().configure(stories, 2, kDt, 4.0, cc) != control::ConfigureStatus::ok ||
+      node.controller().arm(nullptr) != control::ArmStatus::ok || !node.controller().start()) {
+    emit("error: the controller did not start");
+    return 2;
+  }
+  control::PreloadedGround<kElCentroSamples> ground(s.record);
+  double peak = 0.0;
+  for (int t = 0; t < kTicks; ++t) {
+    const double ag = s.record.at(node.controller().time_s());
+    const control::TickOutput<1> out = node.tick(ground, 0.0);
+    rig.tick(ag);
+    const double x1 = control::as_double(node.controller().substructure().displacement()(0));
+    peak = std::fabs(x1) > peak ? std::fabs(x1) : peak;
+    if (t % kPrintEvery == 0) {
+      w.integer(t), w.text(" "), w.integer(std::llround(x1 * 1e9)), w.text(" "), w.integer(std::llround(out.command_m(0) * 1e9)),
+          w.text(" "), w.integer(std::llround(rig.force() * 1e3));
+      emit(w.line());
+    }
+  }
+  w.text("summary state "), w.text(control::to_string(node.controller().state())), w.text(" peak_x1_nm "),
+      w.integer(std::llround(peak * 1e9)), w.text(" feedback_lost "), w.integer(node.feedback_sequence().lost_frames),
+      w.text(" send_failures "), w.integer(node.counters().send_failures);
+  emit(w.line());
+  return node.controller().state() == control::State::running ? 0 : 1;
+}
+
+}  // namespace rths::bare_metal
