@@ -46,3 +46,11 @@ set_tests_properties(cross.cortex_m4_build PROPERTIES LABELS cross TIMEOUT 900 F
 add_test(NAME cross.cortex_m4_example
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/m4_example.sh" "${CMAKE_CURRENT_BINARY_DIR}/cortex-m4" "${CMAKE_BINARY_DIR}")
 set_tests_properties(cross.cortex_m4_example PROPERTIES LABELS cross TIMEOUT 600 FIXTURES_REQUIRED cortex_m4)
+# The same for a Cortex-M4 without FPU, the example's controller in Q31.32 fixed point.
+add_test(NAME cross.cortex_m4_nofpu_build
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/cortex_m4_build.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/cortex-m4-nofpu"
+          arm-none-eabi-cortex-m4-nofpu.cmake -DRTHS_EXAMPLE_FIXED_POINT=ON)
+set_tests_properties(cross.cortex_m4_nofpu_build PROPERTIES LABELS cross TIMEOUT 900 FIXTURES_SETUP cortex_m4_nofpu)
+add_test(NAME cross.cortex_m4_nofpu_example
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/m4_example.sh" "${CMAKE_CURRENT_BINARY_DIR}/cortex-m4-nofpu" "${CMAKE_BINARY_DIR}" --no-fpu)
+set_tests_properties(cross.cortex_m4_nofpu_example PROPERTIES LABELS cross TIMEOUT 600 FIXTURES_REQUIRED cortex_m4_nofpu)

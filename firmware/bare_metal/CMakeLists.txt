@@ -13,8 +13,12 @@ add_custom_command(OUTPUT "${_record_header}"
   COMMENT "Embedding the ground-motion record in the bare-metal example")
 add_custom_target(rths_example_record DEPENDS "${_record_header}")
 
+option(RTHS_EXAMPLE_FIXED_POINT "The bare-metal example's controller in Q31.32 fixed point (for a core without FPU)" OFF)
 if(RTHS_BARE_METAL)
   add_executable(rths-m4-example m4_main.cpp startup.cpp)
+  if(RTHS_EXAMPLE_FIXED_POINT)
+    target_compile_definitions(rths-m4-example PRIVATE RTHS_EXAMPLE_FIXED_POINT)
+  endif()
   target_link_options(rths-m4-example PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld -nostartfiles
                       -Wl,--gc-sections -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/rths-m4-example.map)
   set_target_properties(rths-m4-example PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)

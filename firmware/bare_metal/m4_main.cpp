@@ -1,9 +1,11 @@
-// The bare-metal example on a Cortex-M4F (qemu-system-arm -M mps2-an386 -semihosting): the
-// controller firmware with Scalar = float, its output through semihosting.
+// The bare-metal example on a Cortex-M4 (qemu-system-arm -M mps2-an386 -semihosting): the
+// controller firmware with Scalar = float on the FPU, or Q31.32 fixed point for a core without one
+// (RTHS_EXAMPLE_FIXED_POINT), its output through semihosting.
 #include <cstddef>
 #include <cstdint>
 
 #include "example_loop.hpp"
+#include "rths/fixed/q_format_eigen.hpp"
 
 namespace {
 
@@ -27,8 +29,13 @@ void write_line(const char* s) {
   }
 }
 
-rths::bare_metal::ExampleStorage<float> g_storage;
+#ifdef RTHS_EXAMPLE_FIXED_POINT
+using ControllerScalar = rths::fixed::Q31_32;
+#else
+using ControllerScalar = float;
+#endif
+rths::bare_metal::ExampleStorage<ControllerScalar> g_storage;
 
 }  // namespace
 
-extern "C" int app_main() { exit_with(rths::bare_metal::run_example<float>(g_storage, write_line)); }
+extern "C" int app_main() { exit_with(rths::bare_metal::run_example<ControllerScalar>(g_storage, write_line)); }

@@ -31,9 +31,11 @@ extern "C" void Fault_Handler() {
 extern "C" void Reset_Handler() {
   for (std::uint32_t *s = &__data_load__, *d = &__data_start__; d < &__data_end__;) *d++ = *s++;
   for (std::uint32_t* d = &__bss_start__; d < &__bss_end__;) *d++ = 0;
+#if defined(__ARM_FP)
   // CPACR: full access to CP10 and CP11 (the FPU) before any floating-point instruction.
   *reinterpret_cast<volatile std::uint32_t*>(0xE000ED88) |= (0xFu << 20);
   __asm__ volatile("dsb\n isb" ::: "memory");
+#endif
   for (void (**f)(void) = &__init_array_start; f < &__init_array_end; ++f) (*f)();
   app_main();
   for (;;) {

@@ -2,17 +2,19 @@
 # The firmware core cross-built for a Cortex-M4F (cmake/toolchains/arm-none-eabi-cortex-m4f.cmake,
 # the "cortex-m4" preset) with warnings as errors, its section sizes reported, and its objects
 # checked for heap, exception and atexit references.
-#   cortex_m4_build.sh SOURCE_DIR BINARY_DIR
+#   cortex_m4_build.sh SOURCE_DIR BINARY_DIR [TOOLCHAIN [CMAKE_ARGS...]]
+# TOOLCHAIN: a file name in cmake/toolchains/ (default arm-none-eabi-cortex-m4f.cmake).
 # The library's objects must reference none, except the two build-check objects, which instantiate
 # the whole controller and its node as static objects: their references to operator delete (the
 # deleting destructors of the virtual HAL interfaces) and __aeabi_atexit (static destructors) are
 # listed. An application resolves them as firmware/bare_metal/startup.cpp does (delete traps,
 # atexit is a no-op); malloc, exceptions and thread-safe statics are never allowed.
 set -euo pipefail
-src="$1" bin="$2"
+src="$1" bin="$2" toolchain="${3:-arm-none-eabi-cortex-m4f.cmake}"
+shift 2; [ $# -gt 0 ] && shift
 rm -rf "$bin"
-cmake -S "$src" -B "$bin" --toolchain "$src/cmake/toolchains/arm-none-eabi-cortex-m4f.cmake" \
-  -DCMAKE_BUILD_TYPE=MinSizeRel -DRTHS_WERROR=ON >/dev/null
+cmake -S "$src" -B "$bin" --toolchain "$src/cmake/toolchains/$toolchain" \
+  -DCMAKE_BUILD_TYPE=MinSizeRel -DRTHS_WERROR=ON "$@" >/dev/null
 cmake --build "$bin" -j2
 lib="$bin/firmware/librths_firmware.a"
 arm-none-eabi-size -t "$lib"
