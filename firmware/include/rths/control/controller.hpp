@@ -49,7 +49,7 @@ struct ControllerConfig {
   double stroke_limit_m = 0.1;         // |command| and |measured displacement|
   double force_limit_N = 1e4;          // |measured force|
   int stale_feedback_ticks = 8;        // consecutive ticks without fresh feedback -> trip
-  int ground_underrun_ticks = 4;       // consecutive ticks without a new ground sample -> trip
+  int ground_underrun_ticks = 4;       // consecutive ticks without a fresh ground sample -> trip
   double deadline_s = 0.0;             // tick budget; 0: not monitored
   double ramp_time_s = 0.5;
   double safe_position_m = 0.0;

@@ -23,7 +23,7 @@ namespace rths::control {
 
 struct GroundSample {
   double accel_mps2 = 0.0;
-  bool fresh = true;  // false: no new sample was available (a stream underrun); accel is held
+  bool fresh = true;  // false: the stream had no sample for this tick (an underrun); accel is held
 };
 
 class GroundSource {
