@@ -54,3 +54,9 @@ set_tests_properties(cross.cortex_m4_nofpu_build PROPERTIES LABELS cross TIMEOUT
 add_test(NAME cross.cortex_m4_nofpu_example
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/m4_example.sh" "${CMAKE_CURRENT_BINARY_DIR}/cortex-m4-nofpu" "${CMAKE_BINARY_DIR}" --no-fpu)
 set_tests_properties(cross.cortex_m4_nofpu_example PROPERTIES LABELS cross TIMEOUT 600 FIXTURES_REQUIRED cortex_m4_nofpu)
+# The example's limit artifact is committed (the cross build cannot run rths-analyze): it must be
+# what rths-analyze makes from the example's model today.
+add_test(NAME cross.example_limit_is_current
+  COMMAND sh -c "'$<TARGET_FILE:rths-analyze>' limit firmware/bare_metal/example_model.toml --margin-s 0.001 --out '${CMAKE_CURRENT_BINARY_DIR}/example_limit.json' --header '${CMAKE_CURRENT_BINARY_DIR}/example_limit.hpp' >/dev/null && diff -u firmware/bare_metal/example_limit.hpp '${CMAKE_CURRENT_BINARY_DIR}/example_limit.hpp'"
+  WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+set_tests_properties(cross.example_limit_is_current PROPERTIES LABELS cross TIMEOUT 120)

@@ -1,21 +1,23 @@
 #pragma once
 // The bare-metal example's whole test, shared by the Cortex-M4F image (m4_main.cpp, Scalar =
 // float on the FPU) and the host reference build (host_main.cpp, Scalar = double):
-//   - the paper's 2-DOF model: the lower story numerical (ControllerNode), the upper story a
-//     1 kg / 5 Hz / 4.4 % specimen;
+//   - the paper's 2-DOF model (example_model.toml): the lower story numerical (ControllerNode),
+//     the upper story a 1 kg / 5 Hz / 4.4 % specimen;
 //   - the controller talks to the actuator through RegisterCan, i.e. through a CAN controller's
 //     registers; PeripheralModel serves those registers as the bus and the actuator node would
 //     (it reads the transmit mailboxes, moves the specimen one tick late, and queues a feedback
 //     frame in the receive FIFO);
 //   - the ground motion is the recorded El Centro N-S accelerogram (generated el_centro_record.hpp)
 //     scaled to 0.5 g, preloaded in a GroundMotionBuffer.
-// It prints one line every 32 ticks: "tick x1_nm command_nm force_mN" (integers), then a summary.
+// It arms with the limit artifact compiled in (example_limit.hpp), prints one line every 32 ticks:
+// "tick x1_nm command_nm force_mN" (integers), then a summary.
 // No heap: every object lives in static storage or on the stack, sized at compile time.
 
 #include <cmath>
 #include <cstdint>
 
 #include "el_centro_record.hpp"
+#include "example_limit.hpp"
 #include "register_can.hpp"
 #include "rths/control/controller_node.hpp"
 #include "rths/control/ground_source.hpp"
@@ -23,7 +25,10 @@
 namespace rths::bare_metal {
 
 inline constexpr double kDt = 1.0 / 2048;
-inline constexpr double kPi = 3.14159265358979323846;
+// example_model.toml's stories, as the same literals: the model hash computed here must equal the
+// one in the limit artifact (example_limit.hpp, generated from that file by rths-analyze).
+inline constexpr double kStoryStiffness = 986.96;  // N/m
+inline constexpr double kStoryDamping = 2.7646;    // N s/m
 inline constexpr int kTicks = 4 * 2048;  // 4 s of the record
 inline constexpr int kPrintEvery = 32;
 
@@ -113,7 +118,7 @@ class PeripheralModel {
  private:
   CanRegisters& r_;
   protocol::Config cfg_;
-  double k_ = 4.0 * kPi * kPi * 25.0, c_ = 2.0 * 0.044 * std::sqrt(4.0 * kPi * kPi * 25.0);
+  double k_ = kStoryStiffness, c_ = kStoryDamping;
   double base_ = 0.0, target_ = 0.0, x_ = 0.0, v_ = 0.0, force_ = 0.0;
   std::uint8_t counter_ = 0;
   std::uint32_t write_ = 0;
@@ -150,15 +155,29 @@ int run_example(ExampleStorage<Scalar>& s, Emit emit) {
     return 2;
   }
 
-  const double k = 4.0 * kPi * kPi * 25.0, c = 2.0 * 0.044 * std::sqrt(k);
-  const model::Story stories[2] = {{1.0, k, c, model::Substructure::numerical, model::Substructure::numerical},
-                                   {1.0, k, c, model::Substructure::physical, model::Substructure::physical}};
+  const model::Story stories[2] = {
+      {1.0, kStoryStiffness, kStoryDamping, model::Substructure::numerical, model::Substructure::numerical},
+      {1.0, kStoryStiffness, kStoryDamping, model::Substructure::physical, model::Substructure::physical}};
   PeripheralModel rig(s.regs, bench_protocol());
   control::ControllerNode<1, 1, Scalar>& node = s.node;
+  // The tau_cr interlock on, with the artifact compiled in: arming checks its integrity, the model
+  // hash (SHA-256 of the stories, computed here on the board), dt and lambda.
   control::ControllerConfig cc;
-  cc.interlock = false;
-  if (node.controller().configure(stories, 2, kDt, 4.0, cc) != control::ConfigureStatus::ok ||
-      node.controller().arm(nullptr) != control::ArmStatus::ok || !node.controller().start()) {
+  if (node.controller().configure(stories, 2, kDt, 4.0, cc) != control::ConfigureStatus::ok) {
+    emit("error: the controller refused the model");
+    return 2;
+  }
+  const control::ArmStatus armed = node.controller().arm(&generated::kLimitArtifact);
+  if (armed != control::ArmStatus::ok) {
+    w.text("error: refused to arm: "), w.text(control::describe(armed)), w.text(": "),
+        w.text(limit::describe(node.controller().last_arm_check()));
+    emit(w.line());
+    return 3;
+  }
+  w.text("armed: limit artifact accepted, trip threshold "), w.integer(std::llround(node.controller().trip_threshold_s() * 1e9)),
+      w.text(" ns");
+  emit(w.line());
+  if (!node.controller().start()) {
     emit("error: the controller did not start");
     return 2;
   }

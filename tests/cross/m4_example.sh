@@ -41,6 +41,11 @@ timeout 300 qemu-system-arm -M mps2-an386 -nographic \
 rc=$?
 set -e
 if [ "$rc" -ne 0 ]; then echo "FAIL the image exited $rc"; tail -5 "$work/m4.txt"; fail=1; else echo "ok   the image ran to its end (exit 0)"; fi
+if grep -q "^armed: limit artifact accepted" "$work/m4.txt"; then
+  echo "ok   armed on the board: the compiled-in limit artifact's integrity and model hash check out"
+else
+  echo "FAIL the image did not arm:"; grep -m1 -E "^(error|armed)" "$work/m4.txt" || true; fail=1
+fi
 "$host/firmware/bare_metal/rths-m4-example-host" > "$work/host.txt"
 /usr/bin/python3 - "$work/m4.txt" "$work/host.txt" <<'PY' || fail=1
 import sys
