@@ -22,6 +22,7 @@
 #include "actuator_node.hpp"
 #include "excitation.hpp"
 #include "model_file.hpp"
+#include "specimen.hpp"
 #include "rths/hal/linux/candump_log_writer.hpp"
 #include "rths/hal/linux/linux_monotonic_clock.hpp"
 #include "rths/hal/linux/socketcan_port.hpp"
@@ -144,13 +145,7 @@ int run(int argc, char** argv) {
   cfg.faults.restart_at_s = restart;
   if (force_lsb > 0.0) cfg.protocol.scaling.force_lsb_n = force_lsb;
   if (disp_lsb > 0.0) cfg.protocol.scaling.displacement_lsb_m = disp_lsb;
-  int interfaces = 0;
-  for (std::size_t i = 0; i < model.stories.size(); ++i) {
-    const bool below = i > 0 && model.stories[i - 1].floor == model::Substructure::numerical;
-    if (model.stories[i].story == model::Substructure::physical && (below || model.stories[i].floor == model::Substructure::numerical))
-      ++interfaces;
-  }
-  cfg.protocol.actuator_count = static_cast<std::uint8_t>(interfaces);
+  cfg.protocol.actuator_count = static_cast<std::uint8_t>(sim::Specimen(model.stories).interface_stories());
   if (const std::string e = sim::validate(cfg, model.stories); !e.empty()) throw BadInput(model_path + ": " + e);
 
   sim::GroundMotion ground =

@@ -19,6 +19,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "compensation_option.hpp"
 #include "excitation.hpp"
 #include "limit_file.hpp"
 #include "model_file.hpp"
@@ -264,15 +265,8 @@ int run(int argc, char** argv) {
   if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
   s.controller.interlock = interlock == "on";
   s.controller.deadline_s = s.dt;  // a tick that computes for longer than its period trips
-  if (compensation == "adaptive") {
-    s.controller.compensation = control::CompensationMode::adaptive;
-  } else if (compensation.rfind("poly:", 0) == 0 && compensation.size() == 6 && compensation[5] >= '0' && compensation[5] <= '3') {
-    s.controller.compensation = control::CompensationMode::polynomial;
-    s.controller.polynomial_order = compensation[5] - '0';
-    s.controller.compensated_delay_s = comp_delay;
-  } else if (compensation != "none") {
-    throw BadInput("--compensation must be none, poly:0..poly:3 or adaptive");
-  }
+  if (const std::string e = sim::parse_compensation(compensation, s.controller); !e.empty()) throw BadInput(e);
+  if (s.controller.compensation == control::CompensationMode::polynomial) s.controller.compensated_delay_s = comp_delay;
   if (force_lsb > 0.0) s.protocol.scaling.force_lsb_n = force_lsb;
   if (disp_lsb > 0.0) s.protocol.scaling.displacement_lsb_m = disp_lsb;
   if (s.controller.interlock) {

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "compensation_option.hpp"
 #include "emulation.hpp"
 #include "limit_file.hpp"
 #include "output_dir.hpp"
@@ -24,20 +25,6 @@ using namespace rths;
 struct BadInput : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-control::ControllerConfig parse_compensation(const std::string& text, control::ControllerConfig c) {
-  if (text == "none") {
-    c.compensation = control::CompensationMode::none;
-  } else if (text == "adaptive") {
-    c.compensation = control::CompensationMode::adaptive;
-  } else if (text.rfind("poly:", 0) == 0 && text.size() == 6 && text[5] >= '0' && text[5] <= '3') {
-    c.compensation = control::CompensationMode::polynomial;
-    c.polynomial_order = text[5] - '0';
-  } else {
-    throw BadInput("--compensation must be none, poly:0..poly:3 or adaptive (got '" + text + "')");
-  }
-  return c;
-}
 
 std::string plot_script(const sim::EmulationRequest& req, std::size_t floors) {
   std::string s = "set terminal pngcairo noenhanced size 1100,600 font ',10'\nset output 'displacement.png'\n"
@@ -101,7 +88,7 @@ int run(int argc, char** argv) {
   if (scale_g > 0.0) req.ground = sim::scale_to_pga(req.ground, scale_g);
   if (mode != "paper" && mode != "rig") throw BadInput("--mode must be paper or rig");
   req.mode = mode == "rig" ? sim::EmulationMode::rig : sim::EmulationMode::paper;
-  req.controller = parse_compensation(compensation, req.controller);
+  if (const std::string e = sim::parse_compensation(compensation, req.controller); !e.empty()) throw BadInput(e);
   req.controller.compensated_delay_s = comp_delay >= 0.0 ? comp_delay : delay;
   if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
   req.controller.interlock = interlock == "on";
