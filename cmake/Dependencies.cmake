@@ -1,7 +1,7 @@
 # Every dependency comes from a Debian 12 package (scripts/setup.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)           # libeigen3-dev
 
-if(NOT CMAKE_CROSSCOMPILING)
+if(NOT RTHS_BARE_METAL)
   find_package(PkgConfig REQUIRED)
   find_package(nlohmann_json 3.10 REQUIRED)           # nlohmann-json3-dev
   find_package(CLI11 2.1 REQUIRED)                    # libcli11-dev

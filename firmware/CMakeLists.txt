@@ -35,7 +35,7 @@ target_link_libraries(rths_firmware_freestanding_check PRIVATE Eigen3::Eigen rth
 target_compile_options(rths_firmware_freestanding_check PRIVATE -fno-exceptions -fno-rtti)
 target_compile_definitions(rths_firmware_freestanding_check PRIVATE EIGEN_NO_MALLOC)
 
-if(RTHS_BUILD_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
+if(RTHS_BUILD_BENCHMARKS)
   add_executable(rths-bench-tick bench/bench_tick.cpp)
   target_link_libraries(rths-bench-tick PRIVATE rths_firmware rths_warnings)
 endif()

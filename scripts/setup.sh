@@ -15,6 +15,8 @@ packages=(
   can-utils python3-can  # tests: our candump logs load in log2asc, canplayer and python-can
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M4F cross build
   qemu-system-arm        # tests: the Cortex-M4F example on an emulated mps2-an386 board
+  g++-aarch64-linux-gnu qemu-user  # aarch64 Linux cross build; its unit tests run under qemu-aarch64
+  libtomlplusplus-dev:arm64 libcpputest-dev:arm64  # ... linked against Debian's arm64 multiarch packages
 )
 
 missing=()
@@ -31,5 +33,9 @@ SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
 echo "setup: installing ${missing[*]}"
+# The :arm64 packages need dpkg to know that architecture (multiarch; the host's stay as they are).
+if ! dpkg --print-foreign-architectures | grep -qx arm64; then
+  $SUDO dpkg --add-architecture arm64
+fi
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

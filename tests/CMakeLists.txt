@@ -2,6 +2,8 @@
 # counts show per group. New test files: tests/unit/test_*.cpp (picked up automatically).
 file(GLOB RTHS_UNIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 
+# Cross-built tests start the target's programs through the same emulator ctest uses for them.
+list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _rths_test_emulator)
 add_executable(rths_unit_tests unit/main.cpp unit/allocation_counter.cpp ${RTHS_UNIT_TEST_SOURCES})
 # Every heap allocation of statically linked code goes through the counter (test_allocation_free.cpp).
 target_link_options(rths_unit_tests PRIVATE
@@ -14,7 +16,8 @@ target_compile_definitions(rths_unit_tests PRIVATE
   RTHS_ANALYZE_EXE="$<TARGET_FILE:rths-analyze>"
   RTHS_SIM_EXE="$<TARGET_FILE:rths-sim>"
   RTHS_LOG_EXE="$<TARGET_FILE:rths-log>"
-  RTHS_CONTROLLER_EXE="$<TARGET_FILE:rths-controller>")
+  RTHS_CONTROLLER_EXE="$<TARGET_FILE:rths-controller>"
+  RTHS_TEST_EMULATOR="${_rths_test_emulator}")
 add_dependencies(rths_unit_tests rths-analyze rths-sim rths-log rths-controller)
 
 # Register one ctest test per TEST_GROUP found in the sources.
@@ -35,6 +38,13 @@ foreach(g IN LISTS _groups)
   set_tests_properties(unit.${g} PROPERTIES LABELS unit WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
 add_subdirectory(dbc)
+
+if(CMAKE_CROSSCOMPILING)
+  # A cross build (aarch64-linux preset) runs its unit tests under the emulator; the HIL VM and
+  # the Cortex-M builds belong to the host build, which also builds and tests this one
+  # (cross.aarch64_* below).
+  return()
+endif()
 
 add_subdirectory(hil)
 
@@ -60,3 +70,17 @@ add_test(NAME cross.example_limit_is_current
   COMMAND sh -c "'$<TARGET_FILE:rths-analyze>' limit firmware/bare_metal/example_model.toml --margin-s 0.001 --out '${CMAKE_CURRENT_BINARY_DIR}/example_limit.json' --header '${CMAKE_CURRENT_BINARY_DIR}/example_limit.hpp' >/dev/null && diff -u firmware/bare_metal/example_limit.hpp '${CMAKE_CURRENT_BINARY_DIR}/example_limit.hpp'"
   WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
 set_tests_properties(cross.example_limit_is_current PROPERTIES LABELS cross TIMEOUT 120)
+
+# Everything cross-built for an aarch64 Linux rig computer, its unit tests run under qemu-aarch64
+# (the SocketCan group cannot: qemu-user refuses the CAN socket options), and its programs' answers
+# against this build's (docs/cross-compiling.md).
+add_test(NAME cross.aarch64_build
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/aarch64_build.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/aarch64")
+set_tests_properties(cross.aarch64_build PROPERTIES LABELS cross TIMEOUT 1800 FIXTURES_SETUP aarch64)
+add_test(NAME cross.aarch64_unit
+  COMMAND ctest --test-dir "${CMAKE_CURRENT_BINARY_DIR}/aarch64" -L unit --output-on-failure)
+set_tests_properties(cross.aarch64_unit PROPERTIES LABELS cross TIMEOUT 1800 FIXTURES_REQUIRED aarch64)
+add_test(NAME cross.aarch64_agrees_with_host
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/aarch64_agrees_with_host.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_BINARY_DIR}"
+          "${CMAKE_CURRENT_BINARY_DIR}/aarch64" "${CMAKE_CURRENT_BINARY_DIR}/aarch64_agrees")
+set_tests_properties(cross.aarch64_agrees_with_host PROPERTIES LABELS cross TIMEOUT 600 FIXTURES_REQUIRED aarch64)

@@ -23,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "command_runner.hpp"
 #include "limit_file.hpp"
 #include "model_file.hpp"
 #include "rths/crypto/sha256.hpp"
@@ -65,6 +66,8 @@ std::string slurp(std::FILE* f) {
 Run run_tool(const std::vector<std::string>& args, const std::string& cwd) {
   Run r;
   std::vector<std::string> argv_s;
+  // A cross-built test runs the program through the emulator (PATH lookup: execvp below).
+  if (rths::test::kProgramEmulator[0] != '\0') argv_s.push_back(rths::test::kProgramEmulator);
   argv_s.push_back(kExe);
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -83,7 +86,7 @@ Run run_tool(const std::vector<std::string>& args, const std::string& cwd) {
   if (pid == 0) {
     // Child: async-signal-safe calls only.
     if (::dup2(::fileno(out), 1) < 0 || ::dup2(::fileno(err), 2) < 0 || ::chdir(cwd.c_str()) != 0) ::_exit(126);
-    ::execv(kExe.c_str(), argv.data());
+    ::execvp(argv[0], argv.data());
     ::_exit(127);
   }
   if (pid > 0) {

@@ -65,7 +65,7 @@ TEST(ControllerCli, AMissingLimitFileIsNamed) {
 
 TEST(ControllerCli, ALimitForAnotherTimeStepIsRefusedToArmBeforeTheBus) {
   const std::string model = std::string(RTHS_SOURCE_DIR) + "/examples/paper_2dof.toml";
-  const std::string make = std::string("'") + RTHS_ANALYZE_EXE + "' limit '" + model + "' --dt 0.0048828125 --margin-s 0.001 --out '" +
+  const std::string make = rths::test::program_command(RTHS_ANALYZE_EXE) + " limit '" + model + "' --dt 0.0048828125 --margin-s 0.001 --out '" +
                            dir + "/limit.json' >/dev/null 2>&1";
   LONGS_EQUAL(0, std::system(make.c_str()));
   const Result r = controller("'" + model + "' --dt 0.00048828125 --excitation sine-sweep --can rthsnone0 --limit '" + dir + "/limit.json'", dir);
