@@ -27,6 +27,21 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
   set(RTHS_BUILD_BENCHMARKS OFF)
 endif()
 
+# Fuzz build (tests/fuzz/README.md): clang's libFuzzer targets fuzz_*, everything compiled with
+# AddressSanitizer and UndefinedBehaviorSanitizer. Only the targets and their libraries are built
+# (cmake --build DIR --target fuzz_targets).
+option(RTHS_FUZZ "Build the libFuzzer targets fuzz_* (clang; ASan and UBSan)" OFF)
+if(RTHS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RTHS_FUZZ=ON needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  set(RTHS_BUILD_TESTS OFF)
+  set(RTHS_BUILD_BENCHMARKS OFF)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fsanitize=fuzzer-no-link
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
 
@@ -35,6 +50,10 @@ add_subdirectory(firmware)
 if(NOT RTHS_BARE_METAL)
   add_subdirectory(analysis_tool)
   add_subdirectory(host_sim)
+endif()
+
+if(RTHS_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(RTHS_BUILD_TESTS)

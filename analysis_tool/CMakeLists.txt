@@ -5,7 +5,7 @@ list(REMOVE_ITEM RTHS_ANALYSIS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 add_library(rths_analysis STATIC ${RTHS_ANALYSIS_SOURCES})
 target_include_directories(rths_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rths_analysis
-  PUBLIC rths_firmware Eigen3::Eigen nlohmann_json::nlohmann_json PkgConfig::TOMLPP
+  PUBLIC rths_firmware Eigen3::Eigen nlohmann_json::nlohmann_json rths_tomlplusplus
   PRIVATE rths_warnings)
 
 add_executable(rths-analyze src/main.cpp)

@@ -7,7 +7,7 @@ endif()
 
 add_library(rths_sim STATIC ${RTHS_SIM_SOURCES})
 target_include_directories(rths_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rths_sim PUBLIC rths_analysis rths_firmware PRIVATE rths_warnings)
+target_link_libraries(rths_sim PUBLIC rths_analysis rths_firmware rths_hal_candump PRIVATE rths_warnings)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(rths-sim src/main.cpp)

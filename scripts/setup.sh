@@ -15,6 +15,7 @@ packages=(
   can-utils python3-can  # tests: our candump logs load in log2asc, canplayer and python-can
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M4F cross build
   qemu-system-arm        # tests: the Cortex-M4F example on an emulated mps2-an386 board
+  clang libclang-rt-14-dev  # tests: the libFuzzer targets (RTHS_FUZZ=ON), ASan and UBSan
   g++-aarch64-linux-gnu qemu-user  # aarch64 Linux cross build; its unit tests run under qemu-aarch64
   libtomlplusplus-dev:arm64 libcpputest-dev:arm64  # ... linked against Debian's arm64 multiarch packages
 )

@@ -17,8 +17,9 @@ target_compile_definitions(rths_unit_tests PRIVATE
   RTHS_SIM_EXE="$<TARGET_FILE:rths-sim>"
   RTHS_LOG_EXE="$<TARGET_FILE:rths-log>"
   RTHS_CONTROLLER_EXE="$<TARGET_FILE:rths-controller>"
+  RTHS_ACTUATOR_EXE="$<TARGET_FILE:rths-actuator>"
   RTHS_TEST_EMULATOR="${_rths_test_emulator}")
-add_dependencies(rths_unit_tests rths-analyze rths-sim rths-log rths-controller)
+add_dependencies(rths_unit_tests rths-analyze rths-sim rths-log rths-controller rths-actuator)
 
 # Register one ctest test per TEST_GROUP found in the sources.
 set(_groups "")
@@ -47,6 +48,19 @@ if(CMAKE_CROSSCOMPILING)
 endif()
 
 add_subdirectory(hil)
+
+# The fuzz targets (tests/fuzz/README.md): a clang RTHS_FUZZ=ON build of their own, then each
+# target for a short time on its seed corpus, under ASan and UBSan (ctest -L fuzz). The runs of a
+# million executions each are reported in docs/validation.md.
+set(_fuzz_build "${CMAKE_CURRENT_BINARY_DIR}/fuzz-build")
+add_test(NAME fuzz.build
+  COMMAND sh -c "cmake -S '${PROJECT_SOURCE_DIR}' -B '${_fuzz_build}' -DCMAKE_CXX_COMPILER=clang++ -DRTHS_FUZZ=ON -DCMAKE_BUILD_TYPE=Release >/dev/null && cmake --build '${_fuzz_build}' --target fuzz_targets -j2")
+set_tests_properties(fuzz.build PROPERTIES LABELS fuzz TIMEOUT 1800 FIXTURES_SETUP fuzz_build)
+foreach(name model_toml limit_artifact can_frame candump_log ground_motion_csv)
+  add_test(NAME fuzz.${name}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run.sh" "${_fuzz_build}" ${name} --seconds 20 "${CMAKE_CURRENT_BINARY_DIR}/fuzz/${name}")
+  set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT 300 FIXTURES_REQUIRED fuzz_build)
+endforeach()
 
 # The firmware core cross-built for a Cortex-M4F (docs/cross-compiling.md).
 add_test(NAME cross.cortex_m4_build

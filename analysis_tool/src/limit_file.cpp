@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -260,10 +261,16 @@ limit::LimitArtifact read_limit_file(const std::string& path) {
   const std::string context = "limit file '" + path + "'";
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LimitFileError(context + ": cannot open: " + std::strerror(errno));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw LimitFileError(context + ": read error");
+  return parse_limit_text(text, context);
+}
+
+limit::LimitArtifact parse_limit_text(std::string_view text, const std::string& context) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a number too large
     throw LimitFileError(context + ": not valid JSON: " + e.what());
   }
   return read_artifact(j, context);

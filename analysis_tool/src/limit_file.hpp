@@ -43,6 +43,9 @@ limit::LimitArtifact limit_from_json(const nlohmann::json& object);
 // content errors).
 limit::LimitArtifact read_limit_file(const std::string& path);
 
+// The same from a limit file's text; `context` names it in the errors (e.g. "limit file 'x.json'").
+limit::LimitArtifact parse_limit_text(std::string_view text, const std::string& context);
+
 // A self-contained C++20 header defining
 //   namespace rths::generated { inline constexpr rths::limit::LimitArtifact kLimitArtifact; }
 // Doubles are written as hex-float literals (exact bits) with a decimal comment; digests as

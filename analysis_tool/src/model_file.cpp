@@ -1,5 +1,6 @@
 #include "model_file.hpp"
 
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -13,6 +14,8 @@
 #include <system_error>
 
 #include <toml++/toml.h>
+
+#include "toml_characters.hpp"
 
 namespace rths::analysis {
 
@@ -431,6 +434,10 @@ ModelFileError::ModelFileError(std::string source, std::uint32_t line, std::uint
 
 FrameModel parse_model(std::string_view toml_text, std::string_view source_name) {
   std::string source = source_name.empty() ? std::string("<input>") : std::string(source_name);
+  // Characters Debian's toml++ 3.3.0 cannot read without undefined behaviour never reach it.
+  if (const auto bad = find_unsafe_toml_character(toml_text))
+    throw ModelFileError(std::move(source), bad->line, bad->column,
+                         bad->message + (bad->malformed ? std::string() : quoted_line(toml_text, bad->line)));
   toml::table root;
   try {
     root = toml::parse(toml_text, std::string(source));

@@ -148,9 +148,7 @@ int run(int argc, char** argv) {
   cfg.protocol.actuator_count = static_cast<std::uint8_t>(sim::Specimen(model.stories).interface_stories());
   if (const std::string e = sim::validate(cfg, model.stories); !e.empty()) throw BadInput(model_path + ": " + e);
 
-  sim::GroundMotion ground =
-      excitation == "sine-sweep" ? sim::sine_sweep(0.15, 1.0, 10.0, 0.45, cfg.dt_s) : sim::read_ground_motion_csv(excitation);
-  if (scale_g > 0.0) ground = sim::scale_to_pga(ground, scale_g);
+  const sim::GroundMotion ground = sim::load_run_excitation(excitation, cfg.dt_s, scale_g);
 
   hal::LinuxMonotonicClock clock;
   hal::SocketCanPort port(clock);

@@ -50,6 +50,7 @@ struct Settings {
   control::ControllerConfig controller;
   protocol::Config protocol;
   std::optional<limit::LimitArtifact> limit;
+  std::string limit_path;  // where it was read from, for the messages
   sim::GroundMotion ground;
   std::string iface, log_path, json_path, history_path;
   int rt_priority = 80;
@@ -74,7 +75,8 @@ int run_node(const Settings& s) {
   if (cs != control::ConfigureStatus::ok) throw BadInput("the controller refused the model or the settings");
   const control::ArmStatus as = ctl.arm(s.limit ? &*s.limit : nullptr);
   if (as != control::ArmStatus::ok) {
-    std::fprintf(stderr, "rths-controller: refused to arm: %s%s%s\n", control::describe(as),
+    const std::string which = s.limit_path.empty() ? std::string() : "limit file '" + s.limit_path + "': ";
+    std::fprintf(stderr, "rths-controller: %srefused to arm: %s%s%s\n", which.c_str(), control::describe(as),
                  as == control::ArmStatus::artifact_rejected ? ": " : "",
                  as == control::ArmStatus::artifact_rejected ? limit::describe(ctl.last_arm_check()) : "");
     return kArmRefused;
@@ -260,8 +262,7 @@ int run(int argc, char** argv) {
   if (s.dt == 0.0) s.dt = s.model.integration.dt_s;
   if (!(s.dt > 0.0) || !std::isfinite(s.dt)) throw BadInput("--dt must be positive");
   s.model.integration.dt_s = s.dt;
-  s.ground = excitation == "sine-sweep" ? sim::sine_sweep(0.15, 1.0, 10.0, 0.45, s.dt) : sim::read_ground_motion_csv(excitation);
-  if (scale_g > 0.0) s.ground = sim::scale_to_pga(s.ground, scale_g);
+  s.ground = sim::load_run_excitation(excitation, s.dt, scale_g);
   if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
   s.controller.interlock = interlock == "on";
   s.controller.deadline_s = s.dt;  // a tick that computes for longer than its period trips
@@ -272,6 +273,7 @@ int run(int argc, char** argv) {
   if (s.controller.interlock) {
     if (limit_path.empty()) throw BadInput("--interlock on needs --limit FILE (from rths-analyze limit)");
     s.limit = analysis::read_limit_file(limit_path);
+    s.limit_path = limit_path;
   }
   int n = 0;
   for (const auto& st : s.model.stories) n += st.floor == model::Substructure::numerical;

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "candump_log.hpp"
 #include "frame_decoder.hpp"
 #include "limit_file.hpp"
 #include "rths/hal/candump_format.hpp"
@@ -39,32 +40,7 @@ struct BadInput : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct Entry {
-  hal::CandumpLine line;
-  std::size_t line_no;
-};
-
-// Reads the whole log; throws BadInput naming the file, line and column of the first bad line.
-std::vector<Entry> read_log(const std::string& path, std::uint64_t& queue_drops, std::uint64_t& socket_drops) {
-  std::ifstream in(path);
-  if (!in) throw BadInput(path + ": cannot open");
-  std::vector<Entry> out;
-  std::string text;
-  std::size_t no = 0;
-  while (std::getline(in, text)) {
-    ++no;
-    Entry e{hal::CandumpLine{}, no};
-    const hal::CandumpParseResult r = hal::parse_candump_line(text.data(), text.size(), e.line);
-    if (!r.ok())
-      throw BadInput(path + ":" + std::to_string(no) + ":" + std::to_string(r.column + 1) + ": " + hal::describe(r.error));
-    if (e.line.kind == hal::CandumpLineKind::comment) {
-      if (e.line.drop_kind == hal::CandumpDropKind::log_queue) queue_drops += e.line.dropped;
-      if (e.line.drop_kind == hal::CandumpDropKind::socket) socket_drops += e.line.dropped;
-    }
-    if (e.line.kind == hal::CandumpLineKind::frame) out.push_back(e);
-  }
-  return out;
-}
+using Entry = sim::CandumpLogEntry;
 
 const char* direction(const hal::CandumpLine& l) {
   if (!l.has_direction) return "";
@@ -267,8 +243,9 @@ int run(int argc, char** argv) {
   if (disp_lsb > 0.0) sc.displacement_lsb_m = disp_lsb;
   if (!protocol::is_valid(sc)) throw BadInput("the scaling must be finite and > 0");
   if (!protocol::is_valid_id_offset(static_cast<std::uint16_t>(offset)) || offset < 0) throw BadInput("--id-offset must be 0, 0x20, 0x40 or 0x60");
-  std::uint64_t qd = 0, sd = 0;
-  const std::vector<Entry> log = read_log(path, qd, sd);
+  const sim::CandumpLog read = sim::read_candump_log(path);  // CandumpLogError: exit 2, as every bad input
+  const std::vector<Entry>& log = read.frames;
+  const std::uint64_t qd = read.queue_drops, sd = read.socket_drops;
   if (dec->parsed()) {
     if (format != "csv" && format != "jsonl") throw BadInput("--format must be csv or jsonl");
     const std::string text = decode_log(log, format, only, sc, static_cast<std::uint16_t>(offset));

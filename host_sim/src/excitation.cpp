@@ -149,9 +149,9 @@ ExcitationError::ExcitationError(std::string source, std::uint32_t line, const s
       line_(line),
       message_(message) {}
 
-GroundMotion read_ground_motion_csv(const std::string& path) {
-  const std::string file = read_file(path);
-  std::string_view text = file;
+GroundMotion read_ground_motion_csv(const std::string& path) { return parse_ground_motion_csv(read_file(path), path); }
+
+GroundMotion parse_ground_motion_csv(std::string_view text, const std::string& path) {
   if (text.substr(0, kUtf8Bom.size()) == kUtf8Bom) text.remove_prefix(kUtf8Bom.size());
   if (text.find_first_not_of(" \t\r\n") == std::string_view::npos)
     throw ExcitationError(path, 1, "file is empty; expected the header \"" + std::string(kHeader) + "\"");
@@ -197,6 +197,8 @@ GroundMotion read_ground_motion_csv(const std::string& path) {
     const double t = parse_value(line.substr(0, comma), "time_s", path, ln);
     const double a_g = parse_value(line.substr(comma + 1), "accel_g", path, ln);
 
+    if (!std::isfinite(a_g * kStandardGravity))
+      throw ExcitationError(path, ln, "accel_g value " + fmt(a_g) + " g is out of range: it overflows in m/s^2");
     const std::size_t k = accel.size();  // index of this sample
     if (k == 0) {
       if (std::fabs(t) > kFirstTimeTolerance_s)
@@ -225,6 +227,17 @@ GroundMotion read_ground_motion_csv(const std::string& path) {
   if (accel.size() < 2) throw ExcitationError(path, last_data_line, "only 1 sample; a record needs at least 2");
   m.dt_s = (t_prev - t_first) / static_cast<double>(accel.size() - 1);
   return m;
+}
+
+GroundMotion load_run_excitation(const std::string& spec, double run_dt_s, double scale_g) {
+  if (!std::isfinite(run_dt_s) || !(run_dt_s > 0.0))
+    throw std::invalid_argument("load_run_excitation: the run's tick must be finite and > 0 s, got " + fmt(run_dt_s));
+  GroundMotion m = spec == "sine-sweep" ? sine_sweep(0.15, 1.0, 10.0, 0.45, run_dt_s) : read_ground_motion_csv(spec);
+  if (m.dt_s < run_dt_s * (1.0 - 1e-9))
+    throw ExcitationError(m.source, 0, "the record is sampled every " + fmt(m.dt_s) + " s, more finely than the run's tick of " +
+                                           fmt(run_dt_s) + " s: the run would skip samples without an anti-alias filter; "
+                                           "low-pass filter and resample the record to the tick (or coarser) first");
+  return scale_g > 0.0 ? scale_to_pga(std::move(m), scale_g) : m;
 }
 
 GroundMotion scale_to_pga(GroundMotion m, double pga_g) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace rths::sim {
@@ -49,6 +50,17 @@ class ExcitationError : public std::runtime_error {
 // i * dt_s. Needs at least 2 samples. Throws ExcitationError for every violation, naming the
 // file and the offending line; source is the path as given.
 GroundMotion read_ground_motion_csv(const std::string& path);
+
+// The same from the file's contents; `source` names it in the errors (and in the result).
+GroundMotion parse_ground_motion_csv(std::string_view text, const std::string& source);
+
+// The excitation of a run whose tick is run_dt_s, as the programs' --excitation names it:
+// "sine-sweep" (0.15 g, 1 to 10 Hz at 0.45 Hz/s, sampled at the tick) or the path of a record
+// (read_ground_motion_csv), then scaled to scale_g when scale_g > 0 (scale_to_pga). The run
+// interpolates a record at its ticks, so a record sampled more finely than the tick would lose
+// samples without an anti-alias filter: such a record is refused (ExcitationError naming the file,
+// both steps and what to do). Throws std::invalid_argument unless run_dt_s is finite and > 0.
+GroundMotion load_run_excitation(const std::string& spec, double run_dt_s, double scale_g);
 
 // Multiplies the record so that max |a| = pga_g * g exactly (the peak samples are set to
 // +/- pga_g * g, the others scaled by the same factor). Throws std::invalid_argument unless

@@ -80,12 +80,7 @@ int run(int argc, char** argv) {
   req.dt_s = dt;
   req.delay_s = delay;
   const double step = dt > 0.0 ? dt : req.model.integration.dt_s;
-  if (excitation == "sine-sweep") {
-    req.ground = sim::sine_sweep(0.15, 1.0, 10.0, 0.45, step);
-  } else {
-    req.ground = sim::read_ground_motion_csv(excitation);
-  }
-  if (scale_g > 0.0) req.ground = sim::scale_to_pga(req.ground, scale_g);
+  req.ground = sim::load_run_excitation(excitation, step, scale_g);
   if (mode != "paper" && mode != "rig") throw BadInput("--mode must be paper or rig");
   req.mode = mode == "rig" ? sim::EmulationMode::rig : sim::EmulationMode::paper;
   if (const std::string e = sim::parse_compensation(compensation, req.controller); !e.empty()) throw BadInput(e);
@@ -105,7 +100,10 @@ int run(int argc, char** argv) {
   }
 
   const sim::EmulationResult r = sim::emulate(req);
-  if (!r.error.empty()) throw BadInput(r.error);
+  if (!r.error.empty()) {  // a refusal to arm is about the limit file: name it
+    const bool arm = r.error.rfind("refused to arm", 0) == 0 && !limit_path.empty();
+    throw BadInput(arm ? "limit file '" + limit_path + "': " + r.error : r.error);
+  }
   analysis::write_outputs(out_dir, {{"history.csv", r.csv},
                                     {"summary.json", r.summary.dump(2) + "\n"},
                                     {"displacement.gp", plot_script(req, req.model.stories.size())}});

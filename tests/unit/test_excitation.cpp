@@ -251,6 +251,11 @@ TEST(Excitation, BadHeaderSaysWhatWasExpected) {
   check_rejected("header_late.csv", "\ntime_s,accel_g\n0,0\n0.02,0\n", 1, "bad header \"\"");
 }
 
+TEST(Excitation, AccelerationThatOverflowsInSiIsRefused) {
+  // Finite in g, infinite in m/s^2 (found by fuzz_ground_motion_csv).
+  check_rejected("huge.csv", "time_s,accel_g\n0,0\n0.02,1e308\n", 3, "accel_g value 1e+308 g is out of range");
+}
+
 TEST(Excitation, HeaderOnlyOrOneSample) {
   check_rejected("header_only.csv", "time_s,accel_g\n", 1, "no samples");
   check_rejected("one_sample.csv", "time_s,accel_g\n0,0.1\n", 2, "only 1 sample");

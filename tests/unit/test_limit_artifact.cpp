@@ -587,6 +587,15 @@ TEST(LimitFile, FileErrorsNameThePathAndKey) {
   CHECK_TRUE(contains(parse_message, broken));
   CHECK_TRUE(contains(parse_message, "JSON"));
 
+  // A number too large for a double is bad JSON for us too, not an escaping library exception
+  // (found by fuzz_limit_artifact).
+  const std::string huge = dir.file("huge.json");
+  rths::analysis::write_file_atomically(huge, "{\"dt_s\": 0.0347e9681}");
+  const std::string huge_message = limit_error([&] { rths::analysis::read_limit_file(huge); });
+  CHECK_TRUE(contains(huge_message, huge));
+  CHECK_TRUE(contains(huge_message, "not valid JSON"));
+  CHECK_TRUE(contains(huge_message, "number overflow"));
+
   nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
   j["dt_s"] = "fast";
   const std::string typed = dir.file("typed.json");

@@ -323,3 +323,34 @@ TEST(ModelFile, ErrorUnreadableFile) {
     STRCMP_CONTAINS("it is a directory", e.what());
   }
 }
+
+// Characters that Debian's toml++ 3.3.0 cannot read without undefined behaviour (found by
+// fuzz_model_toml; upstream issues 190 and 295) are refused before it sees them.
+TEST(ModelFile, NonAsciiOutsideCommentsIsRefusedBeforeTheTomlReader) {
+  // U+FCFF at the start of a line, U+032A at the start of the document, and U+00A7 after a
+  // line-ending backslash in a multi-line string: each reached toml++'s unreachable branch.
+  CHECK_MODEL_ERROR(two_dof_with({{3, "\xEF\xB3\xBF"}}), "bad.toml:3:1:", "non-ASCII character U+FCFF outside a string or comment");
+  CHECK_MODEL_ERROR("\xCC\xAA" + two_dof_with(), "bad.toml:1:1:", "non-ASCII character U+032A");
+  CHECK_MODEL_ERROR(two_dof_with({{15, "[model]"}, {16, "description = \"\"\"\\"}, {17, "\xC2\xA7\"\"\""}}),
+                    "bad.toml:17:1:", "non-ASCII character U+00A7 in a string");
+  // In a single-line string, too: model strings are names and a description.
+  CHECK_MODEL_ERROR(two_dof_with({{15, "[model]"}, {16, "name = \"Gui-\xCE\xBB frame\""}}), "bad.toml:16:13:",
+                    "U+03BB in a string (model files are ASCII outside comments)");
+  // A quote that cannot open a string (after a value) does not hide what follows it.
+  CHECK_MODEL_ERROR(two_dof_with({{2, "dt_s = 0.0'\xEF\xBB\xB0'"}}), "bad.toml:2:12:", "outside a string or comment");
+}
+
+TEST(ModelFile, MalformedUtf8IsRefusedWithoutEchoingIt) {
+  const std::string cut = two_dof_with({{3, "# story \xCE"}});  // a two-byte sequence cut short
+  CHECK_MODEL_ERROR(cut, "bad.toml:3:9:", "malformed UTF-8 at byte 0xCE");
+  CHECK_TRUE(error_of(cut).find("(in:") == std::string::npos);
+  CHECK_MODEL_ERROR(two_dof_with({{3, "# \xC0\xAF overlong"}}), "bad.toml:3:3:", "malformed UTF-8 at byte 0xC0");
+  CHECK_MODEL_ERROR(two_dof_with({{3, "# \xED\xA0\x80 surrogate"}}), "bad.toml:3:3:", "malformed UTF-8 at byte 0xED");
+}
+
+TEST(ModelFile, CommentsMayHoldAnyUtf8Text) {
+  const FrameModel m = parse_model("\xEF\xBB\xBF# Gui-\xCE\xBB, \xC2\xB0" "C, 5 \xCE\xBC" "m \xF0\x9F\x8F\x97\n" +
+                                       two_dof_with({{3, "# \xCF\x89 = 2\xCF\x80 f \"quoted # text\""}}),
+                                   "ok.toml");
+  LONGS_EQUAL(2, m.stories.size());
+}

@@ -1,0 +1,44 @@
+// The candump -L log reader (host_sim/src/candump_log.hpp over hal/candump_format.hpp) on
+// arbitrary text. A bad log may only ever raise CandumpLogError naming the file, line and column.
+// Every frame it reads must be a valid frame that the formatter writes back as a line which reads
+// back to the same frame: what rths-log decodes is what the log said.
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+
+#include "candump_log.hpp"
+#include "fuzz_check.hpp"
+#include "rths/hal/candump_format.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  rths::sim::CandumpLog log;
+  try {
+    log = rths::sim::parse_candump_log(text, "fuzz.log");
+  } catch (const rths::sim::CandumpLogError& e) {
+    RTHS_FUZZ_CHECK(std::string_view(e.what()).substr(0, 9) == "fuzz.log:");
+    return 0;
+  }
+  for (const rths::sim::CandumpLogEntry& e : log.frames) {
+    const rths::hal::LoggedFrame& f = e.line.frame;
+    RTHS_FUZZ_CHECK(rths::hal::is_valid(f));
+    char line[rths::hal::kCandumpMaxLine + 1];
+    const rths::hal::CandumpFormatResult w =
+        rths::hal::format_candump_line(f, e.line.interface_name.data(), line, sizeof line);
+    RTHS_FUZZ_CHECK(w.status == rths::hal::CandumpFormatStatus::ok);
+    rths::hal::CandumpLine back;
+    const rths::hal::CandumpParseResult r = rths::hal::parse_candump_line(line, w.length, back);
+    RTHS_FUZZ_CHECK(r.ok());
+    RTHS_FUZZ_CHECK(back.kind == rths::hal::CandumpLineKind::frame);
+    RTHS_FUZZ_CHECK(back.frame.frame.id == f.frame.id && back.frame.frame.len == f.frame.len &&
+                    back.frame.frame.fd == f.frame.fd);
+    RTHS_FUZZ_CHECK(back.frame.flags == f.flags && back.frame.direction == f.direction);
+    if ((f.flags & rths::hal::kLogRemote) == 0)  // a remote frame carries a length, no data
+      RTHS_FUZZ_CHECK(std::memcmp(back.frame.frame.data.data(), f.frame.data.data(), f.frame.len) == 0);
+    RTHS_FUZZ_CHECK(back.frame.timestamp_ns == f.timestamp_ns / 1000U * 1000U);  // rths writes microseconds
+    RTHS_FUZZ_CHECK(std::strcmp(back.interface_name.data(), e.line.interface_name.data()) == 0);
+  }
+  return 0;
+}

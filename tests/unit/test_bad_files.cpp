@@ -1,0 +1,140 @@
+// Bad input files, through every program that reads them as a user runs it (issue 6, docs/safety.md
+// "Bad input files"): each must end with a non-zero exit, a message that names the file and what is
+// wrong, and no output file of the run left behind (not even an empty or partial one).
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command_runner.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using Result = rths::test::CommandResult;
+
+const std::string kModel = std::string(RTHS_SOURCE_DIR) + "/examples/paper_2dof.toml";
+const std::string kOtherModel = std::string(RTHS_SOURCE_DIR) + "/examples/experiment_frame.toml";
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+
+std::string replace_once(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+}  // namespace
+
+TEST_GROUP(BadFiles) {
+  std::string dir, out;  // out: where the programs are told to write; must stay empty
+  void setup() override {
+    char tmpl[] = "/tmp/rths_bad_files_XXXXXX";
+    dir = mkdtemp(tmpl);
+    out = dir + "/out";
+    fs::create_directory(out);
+  }
+  void teardown() override { fs::remove_all(dir); }
+
+  // Every output option of the three run programs, pointing into `out`.
+  std::string sim_outputs() const { return "--out '" + out + "/run'"; }
+  std::string controller_outputs() const {
+    return "--log '" + out + "/c.log' --json '" + out + "/c.json' --history '" + out + "/c.csv'";
+  }
+  std::string actuator_outputs() const { return "--log '" + out + "/a.log' --json '" + out + "/a.json'"; }
+
+  Result run(const char* exe, const std::string& args) const { return rths::test::run_command(exe, args, dir); }
+
+  // The run failed with `code`, said `what` about `file`, and left nothing in `out`.
+  void check_refused(const Result& r, int code, const std::string& file, const std::string& what, const char* at, int line) {
+    LONGS_EQUAL_LOCATION(code, r.code, r.output.c_str(), at, line);
+    CHECK_TRUE_LOCATION(r.output.find(file) != std::string::npos, "CHECK", "file named", r.output.c_str(), at, line);
+    CHECK_TRUE_LOCATION(r.output.find(what) != std::string::npos, "CHECK", what.c_str(), r.output.c_str(), at, line);
+    CHECK_TRUE_LOCATION(fs::is_empty(out), "CHECK", "no output", "an output file was left behind", at, line);
+  }
+
+  std::string limit_for(const std::string& model, const std::string& name) const {
+    const std::string path = dir + "/" + name;
+    const std::string cmd = rths::test::program_command(RTHS_ANALYZE_EXE) + " limit '" + model + "' --margin-s 0.001 --out '" + path + "' >/dev/null 2>&1";
+    LONGS_EQUAL(0, std::system(cmd.c_str()));
+    return path;
+  }
+};
+#define CHECK_REFUSED(r, code, file, what) check_refused(r, code, file, what, __FILE__, __LINE__)
+
+TEST(BadFiles, LimitArtifactTruncatedCorruptedOrForAnotherModel) {
+  const std::string good = limit_for(kModel, "good.json");
+  const std::string text = read_all(good);
+  const std::string truncated = dir + "/truncated.json", corrupted = dir + "/corrupted.json";
+  write(truncated, text.substr(0, text.size() / 2));
+  // One digit of tau_cr changed: still valid JSON, no longer what rths-analyze sealed.
+  const std::size_t at = text.rfind("\"tau_cr_s\": ") + 14;  // the top-level key (after "provenance")
+  std::string edited = text;
+  edited[at] = edited[at] == '9' ? '1' : static_cast<char>(edited[at] + 1);
+  write(corrupted, edited);
+  const std::string other = limit_for(kOtherModel, "other_model.json");
+
+  const std::string sim = "emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.002 --mode rig --interlock on --limit ";
+  const std::string ctl = "'" + kModel + "' --can rthsnone0 --excitation sine-sweep --limit ";
+  // Refusing to arm is exit 3 for rths-controller; rths-sim has one code for every bad input, 2.
+  for (const auto& [exe, args, outputs, refused] :
+       {std::tuple{RTHS_SIM_EXE, sim, sim_outputs(), 2}, std::tuple{RTHS_CONTROLLER_EXE, ctl, controller_outputs(), 3}}) {
+    CHECK_REFUSED(run(exe, args + "'" + truncated + "' " + outputs), 2, "truncated.json", "not valid JSON");
+    CHECK_REFUSED(run(exe, args + "'" + corrupted + "' " + outputs), refused, "corrupted.json", "integrity digest does not match");
+    CHECK_REFUSED(run(exe, args + "'" + other + "' " + outputs), refused, "other_model.json", "different structural model");
+  }
+}
+
+TEST(BadFiles, ModelWithNanNegativeOrMissingValues) {
+  const std::string text = read_all(kModel);
+  const std::string nan = dir + "/nan.toml", negative = dir + "/negative.toml", missing = dir + "/missing.toml";
+  write(nan, replace_once(text, "mass_kg = 1.0", "mass_kg = nan"));
+  write(negative, replace_once(text, "mass_kg = 1.0", "mass_kg = -1.0"));
+  write(missing, replace_once(text, "mass_kg = 1.0", ""));
+  CHECK_TRUE(read_all(nan) != text);  // the edits hit
+
+  const std::string sim_args = " --excitation sine-sweep --delay-s 0.002 --interlock off " + sim_outputs();
+  const std::string ctl_args = " --can rthsnone0 --excitation sine-sweep --interlock off " + controller_outputs();
+  const std::string act_args = " --can rthsnone0 --excitation sine-sweep --delay-s 0.002 " + actuator_outputs();
+  const std::string ana_args = " --margin-s 0.001 --out '" + out + "/limit.json'";
+  for (const auto& [file, what] : {std::pair{nan, std::string("mass_kg")}, std::pair{negative, std::string("mass_kg")},
+                                   std::pair{missing, std::string("mass_kg")}}) {
+    const std::string name = fs::path(file).filename().string();
+    CHECK_REFUSED(run(RTHS_ANALYZE_EXE, "limit '" + file + "'" + ana_args), 2, name, what);
+    CHECK_REFUSED(run(RTHS_SIM_EXE, "emulate '" + file + "'" + sim_args), 2, name, what);
+    CHECK_REFUSED(run(RTHS_CONTROLLER_EXE, "'" + file + "'" + ctl_args), 2, name, what);
+    CHECK_REFUSED(run(RTHS_ACTUATOR_EXE, "'" + file + "'" + act_args), 2, name, what);
+  }
+}
+
+TEST(BadFiles, GroundMotionBadHeaderNonMonotonicOrTooFine) {
+  const std::string header = dir + "/header.csv", backwards = dir + "/backwards.csv", fine = dir + "/fine.csv";
+  write(header, "time,accel\n0,0\n0.02,0.1\n");
+  write(backwards, "time_s,accel_g\n0,0\n0.02,0.1\n0.01,0.2\n");
+  // Sampled at 0.1 ms, finer than the 1/2048 s tick: the run would skip samples.
+  std::string rows = "time_s,accel_g\n";
+  for (int i = 0; i < 100; ++i) rows += std::to_string(i * 1e-4) + ",0.01\n";
+  write(fine, rows);
+
+  const std::string tick = " --dt 0.00048828125";
+  for (const auto& [file, what] : {std::pair{header, std::string("header.csv:1: bad header")},
+                                   std::pair{backwards, std::string("backwards.csv:4: time 0.01 s is not after")},
+                                   std::pair{fine, std::string("more finely than the run's tick")}}) {
+    const std::string name = fs::path(file).filename().string();
+    CHECK_REFUSED(run(RTHS_SIM_EXE, "emulate '" + kModel + "' --excitation '" + file + "' --delay-s 0.002 --interlock off" + tick + " " + sim_outputs()), 2, name, what);
+    CHECK_REFUSED(run(RTHS_CONTROLLER_EXE, "'" + kModel + "' --can rthsnone0 --interlock off --excitation '" + file + "'" + tick + " " + controller_outputs()), 2, name, what);
+    CHECK_REFUSED(run(RTHS_ACTUATOR_EXE, "'" + kModel + "' --can rthsnone0 --delay-s 0.002 --excitation '" + file + "'" + tick + " " + actuator_outputs()), 2, name, what);
+  }
+}
