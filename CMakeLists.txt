@@ -42,6 +42,14 @@ if(RTHS_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Sanitizer builds (tests/sanitize/run.sh; CI runs the unit tests under both): everything,
+# programs included, compiled with -fsanitize=RTHS_SANITIZE, e.g. "address,undefined" or "thread".
+set(RTHS_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread (empty: none)")
+if(RTHS_SANITIZE)
+  add_compile_options(-fsanitize=${RTHS_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${RTHS_SANITIZE})
+endif()
+
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
 

@@ -49,6 +49,15 @@ endif()
 
 add_subdirectory(hil)
 
+# The unit tests again in two sanitizer builds of the whole tree (tests/sanitize/run.sh): ASan with
+# UBSan, and TSan for the threaded host code (the log writer thread, the streamed ground motion).
+add_test(NAME sanitize.address_undefined
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sanitize/run.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/sanitize-address" address,undefined)
+set_tests_properties(sanitize.address_undefined PROPERTIES LABELS sanitize TIMEOUT 2400)
+add_test(NAME sanitize.thread
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sanitize/run.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/sanitize-thread" thread)
+set_tests_properties(sanitize.thread PROPERTIES LABELS sanitize TIMEOUT 2400)
+
 # The fuzz targets (tests/fuzz/README.md): a clang RTHS_FUZZ=ON build of their own, then each
 # target for a short time on its seed corpus, under ASan and UBSan (ctest -L fuzz). The runs of a
 # million executions each are reported in docs/validation.md.
