@@ -85,7 +85,7 @@ std::optional<TomlCharacterProblem> find_unsafe_toml_character(std::string_view 
         if (c == '\n') where = Where::plain, last = '\0';
         break;
       case Where::basic:  // an escape takes the next character; a line end ends it (toml++ reports that)
-        if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') step = 2;
+        if (c == '\\' && i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) < 0x80 && text[i + 1] != '\n') step = 2;
         else if (c == '"') where = Where::plain, last = c;
         else if (c == '\n') where = Where::plain, last = '\0';
         break;

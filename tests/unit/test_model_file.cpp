@@ -336,6 +336,8 @@ TEST(ModelFile, NonAsciiOutsideCommentsIsRefusedBeforeTheTomlReader) {
   // In a single-line string, too: model strings are names and a description.
   CHECK_MODEL_ERROR(two_dof_with({{15, "[model]"}, {16, "name = \"Gui-\xCE\xBB frame\""}}), "bad.toml:16:13:",
                     "U+03BB in a string (model files are ASCII outside comments)");
+  // An escape before a non-ASCII character does not hide it.
+  CHECK_MODEL_ERROR(two_dof_with({{15, "[model]"}, {16, "name = \"\\\xC3\xA9\""}}), "bad.toml:16:10:", "U+00E9 in a string");
   // A quote that cannot open a string (after a value) does not hide what follows it.
   CHECK_MODEL_ERROR(two_dof_with({{2, "dt_s = 0.0'\xEF\xBB\xB0'"}}), "bad.toml:2:12:", "outside a string or comment");
 }
