@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace rths::sim {
 
@@ -20,7 +21,10 @@ std::string validate(const ActuatorNodeConfig& c, const std::vector<model::Story
   if (!(c.displacement_noise_m >= 0.0) || !(c.force_noise_N >= 0.0)) return "noise levels must be >= 0";
   if (!(c.stroke_limit_m > 0.0) || !(c.force_limit_N > 0.0)) return "node stroke and force limits must be > 0";
   auto rate = [](double p) { return p >= 0.0 && p <= 1.0; };
-  if (!rate(c.faults.feedback_drop_rate) || !rate(c.faults.feedback_corrupt_rate)) return "fault rates must be in [0, 1]";
+  if (!rate(c.faults.feedback_drop_rate) || !rate(c.faults.feedback_corrupt_rate) || !rate(c.faults.feedback_duplicate_rate))
+    return "fault rates must be in [0, 1]";
+  if (c.faults.counter_jump_by < 1 || c.faults.counter_jump_by > 15) return "counter_jump_by must be 1..15";
+  if (!std::isfinite(c.faults.force_offset_N)) return "force_offset_N must be finite";
   if (!(c.faults.silence_for_s >= 0.0) || !(c.faults.restart_for_s >= 0.0)) return "fault durations must be >= 0";
   const Specimen sp(stories);
   if (sp.interface_stories() != c.protocol.actuator_count)
@@ -125,7 +129,10 @@ void ActuatorNode::poll(double now_s) {
       ++counters_.command_errors;
       continue;
     }
-    if (in_window(run_time(t), cfg_.faults.restart_at_s, cfg_.faults.restart_for_s) && run_started_) continue;  // rebooting
+    if (in_window(run_time(t), cfg_.faults.restart_at_s, cfg_.faults.restart_for_s) && run_started_) {
+      ++counters_.ignored_while_restarting;  // rebooting: nobody reads the bus
+      continue;
+    }
     on_command(cmd, t);
   }
 
@@ -191,6 +198,23 @@ void ActuatorNode::on_command(const protocol::Command& cmd, double t) {
     stuck_x_ = x, stuck_f_ = f;
   }
   if (stuck_) x = stuck_x_, f = stuck_f_;
+  const double rt = run_time(t);
+  if (run_started_ && cfg_.faults.force_offset_at_s >= 0.0 && rt >= cfg_.faults.force_offset_at_s)
+    f.array() += cfg_.faults.force_offset_N;
+  if (run_started_ && cfg_.faults.force_nan_at_s >= 0.0 && rt >= cfg_.faults.force_nan_at_s)
+    f.setConstant(std::numeric_limits<double>::quiet_NaN());
+
+  // A sensor that reads NaN or infinity: latch the sensor fault and FAULT, send 0 with the fault
+  // flag (a non-finite value cannot be encoded), and let the controller decide (node_fault).
+  bool sensor_fault = false;
+  for (int j = 0; j < r_; ++j) {
+    if (!std::isfinite(x(j))) x(j) = 0.0, faults_ |= protocol::node_fault::kDisplacementSensor, sensor_fault = true;
+    if (!std::isfinite(f(j))) f(j) = 0.0, faults_ |= protocol::node_fault::kForceSensor, sensor_fault = true;
+  }
+  if (sensor_fault) {
+    ++counters_.sensor_faults;
+    set_state(protocol::NodeState::fault, t);
+  }
 
   std::uint8_t mask = 0;
   for (int j = 0; j < r_; ++j) {
@@ -222,9 +246,17 @@ void ActuatorNode::send_feedback(double now_s, const Eigen::VectorXd& x, const E
     ++counters_.send_failures;  // not finite: nothing sensible to send
     return;
   }
+  if (e == protocol::EncodeResult::clipped) ++counters_.feedback_clipped;
   // The counter advances for every frame the node means to send, so the controller's sequence
-  // check sees drops as gaps.
-  feedback_counter_ = static_cast<std::uint8_t>((feedback_counter_ + 1) % protocol::SequenceTracker::kModulus);
+  // check sees drops as gaps (unless a fault freezes it or makes it jump).
+  const double rt = run_started_ ? run_time(now_s) : -1.0;
+  const bool frozen = cfg_.faults.counter_frozen_at_s >= 0.0 && rt >= cfg_.faults.counter_frozen_at_s;
+  int advance = frozen ? 0 : 1;
+  if (!counter_jumped_ && cfg_.faults.counter_jump_at_s >= 0.0 && rt >= cfg_.faults.counter_jump_at_s) {
+    counter_jumped_ = true;
+    advance = cfg_.faults.counter_jump_by;
+  }
+  feedback_counter_ = static_cast<std::uint8_t>((feedback_counter_ + advance) % protocol::SequenceTracker::kModulus);
   if (cfg_.faults.feedback_drop_rate > 0.0 && uniform_(fault_rng_) < cfg_.faults.feedback_drop_rate) {
     ++counters_.feedback_dropped;
     return;
@@ -235,6 +267,9 @@ void ActuatorNode::send_feedback(double now_s, const Eigen::VectorXd& x, const E
   if (send(frame, now_s)) {
     ++counters_.feedback_sent;
     if (corrupt) ++counters_.feedback_corrupted;  // counted only when it went out
+    if (cfg_.faults.feedback_duplicate_rate > 0.0 && uniform_(fault_rng_) < cfg_.faults.feedback_duplicate_rate &&
+        send(frame, now_s))
+      ++counters_.feedback_duplicated;
   }
 }
 

@@ -17,7 +17,8 @@
 //
 // Also: heartbeat (10 Hz) and node status (10 Hz, and at once on a change, at most 20 Hz); node
 // state INIT -> READY (valid commands) -> ACTIVE (controller RUNNING) -> HOLD (controller done or
-// command timeout); FAULT on a node limit. Fault injection for the HIL and fault-matrix tests.
+// command timeout); FAULT on a node limit or a sensor fault (a non-finite measurement: the frame
+// carries 0 and the fault flag). Fault injection for the HIL and fault-matrix tests (NodeFaults).
 
 #include <Eigen/Dense>
 #include <cstdint>
@@ -43,6 +44,13 @@ struct NodeFaults {
   double stuck_at_s = -1.0;            // run time from which the measured values freeze
   double restart_at_s = -1.0;          // run time of a node restart: silent for restart_for_s, then
   double restart_for_s = 0.05;         // counters and state start over (INIT); the specimen stays
+  double feedback_duplicate_rate = 0.0; // probability that a feedback frame goes out twice (same counter)
+  double counter_jump_at_s = -1.0;     // run time at which the feedback counter skips ...
+  int counter_jump_by = 5;             // ... this many values at once (a wrong counter; nothing is lost)
+  double counter_frozen_at_s = -1.0;   // run time from which the feedback counter stops advancing
+  double force_nan_at_s = -1.0;        // run time from which the force sensor reads NaN (a broken sensor)
+  double force_offset_at_s = -1.0;     // run time from which the force reads force_offset_N more (a
+  double force_offset_N = 0.0;         // transducer fault; beyond the protocol's range it is clipped)
   std::uint32_t seed = 1;
 };
 
@@ -76,6 +84,10 @@ struct NodeCounters {
   std::uint32_t send_failures = 0;      // the port refused a frame
   std::uint32_t command_timeouts = 0;
   std::uint32_t restarts = 0;
+  std::uint32_t feedback_duplicated = 0;  // by fault injection: extra copies sent
+  std::uint32_t feedback_clipped = 0;     // feedback frames with a value saturated to its field
+  std::uint32_t sensor_faults = 0;        // samples with a non-finite measurement (sent as 0, flagged)
+  std::uint32_t ignored_while_restarting = 0;  // valid commands that arrived while the node rebooted
 };
 
 class ActuatorNode {
@@ -99,6 +111,8 @@ class ActuatorNode {
   double run_start_time() const { return origin_ + run_start_s_; }
   const NodeCounters& counters() const { return counters_; }
   const protocol::SequenceCounts& command_sequence() const { return commands_.counts(); }
+  // The counter the next feedback frame will carry.
+  std::uint8_t next_feedback_counter() const { return feedback_counter_; }
   protocol::ControllerState controller_state() const { return controller_state_; }
   const Specimen& specimen() const { return specimen_; }
   // Peak |displacement| of each physical floor since the run started.
@@ -135,7 +149,7 @@ class ActuatorNode {
   std::uint8_t limit_mask_ = 0;
   protocol::SequenceTracker commands_;
   std::uint8_t feedback_counter_ = 0, heartbeat_counter_ = 0, status_counter_ = 0;
-  bool timed_out_ = false, restarted_ = false;
+  bool timed_out_ = false, restarted_ = false, counter_jumped_ = false;
   Eigen::VectorXd stuck_x_, stuck_f_;
   bool stuck_ = false;
   Eigen::VectorXd peak_;

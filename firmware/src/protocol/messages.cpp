@@ -145,6 +145,16 @@ unsigned displacement_cycle(const Config& config) {
   }
 }
 
+FeedbackRange feedback_range(const Config& config) {
+  const double f_lsb = config.scaling.force_lsb_n, d_lsb = config.scaling.displacement_lsb_m;
+  if (!is_fd(config) && config.actuator_count == 3) {
+    return {dequantize(field_max(L::fb3_force(0).length), f_lsb * (1U << L::kFb3ForceShift)),
+            dequantize(field_max(L::kFb3Displacement.length), d_lsb * (1U << L::kFb3DisplacementShift))};
+  }
+  // Every other layout carries 16-bit forces and displacements.
+  return {dequantize(field_max(L::kFb1Force.length), f_lsb), dequantize(field_max(L::kFb1Displacement.length), d_lsb)};
+}
+
 const char* describe(EncodeResult result) {
   switch (result) {
     case EncodeResult::ok: return "frame encoded";

@@ -14,6 +14,7 @@
 //                command to the safe position over ramp_time_s (half cosine, never a step).
 //                In IDLE / ARMED the command holds the safe position.
 //   stop()       RUNNING -> TRIPPED(operator_stop).
+//   fault(r)     RUNNING -> TRIPPED(r), for protections outside the controller (ControllerNode).
 //   reset()      COMPLETED / TRIPPED -> IDLE once the ramp has finished.
 // Nothing else moves the actuator. No heap, no exceptions; Scalar = float, double or
 // rths::fixed::Q (the integrator's arithmetic); the monitors work in double.
@@ -190,6 +191,16 @@ class Controller {
   bool stop() {
     if (state_ != State::running) return false;
     trip(TripReason::operator_stop);
+    return true;
+  }
+
+  // RUNNING -> TRIPPED(reason): a protection that lives outside the controller (the bus node:
+  // node_fault, bus_off, a feedback value at the edge of its field) stops the run. Takes effect
+  // before the next tick, which then only ramps. False, and nothing changes, when not RUNNING
+  // or for TripReason::none.
+  bool fault(TripReason reason) {
+    if (state_ != State::running || reason == TripReason::none) return false;
+    trip(reason);
     return true;
   }
 

@@ -5,13 +5,21 @@
 //            record has ended, and otherwise takes its next sample; then the steps below.
 //   tick(ag, ...): the same with the ground acceleration given by the caller (no record end).
 //   Both:    drain the receive queue (keep the newest valid feedback frame, count the rest),
-//            check its sequence counter, tick the Controller with it (fresh only if a valid new
-//            frame arrived), encode and send the command frame, and at 10 Hz the heartbeat and
-//            at 20 Hz the status frame.
+//            check its sequence counter, run the bus-level protections below, tick the
+//            Controller with it (fresh only if a valid new frame arrived), encode and send the
+//            command frame, and at 10 Hz the heartbeat and at 20 Hz the status frame.
 // Multiplexed layouts (classic, 2-3 actuators) carry some displacements only every few ticks:
 // the last value received for each actuator is kept. A frame that fails to decode (bad CRC,
 // wrong length, wrong multiplexor ...) is counted and ignored; the controller's stale-feedback
 // watchdog reacts when no valid frame has arrived for stale_feedback_ticks.
+// Bus-level protections (docs/safety.md, "Fault matrix"), each a Controller::fault() trip:
+//   - a frame whose counter repeats the previous one is a duplicate, or comes from a sender that
+//     stopped counting: it is counted (feedback_sequence().repeated) and not used, so a frozen
+//     counter ends in stale_feedback;
+//   - the node's fault flag in a feedback frame: node_fault;
+//   - a force or displacement at the edge of its field (protocol::feedback_range: the sender
+//     clipped it, the true value is unknown): force_limit / stroke_limit;
+//   - the port reports bus-off: bus_off, on the first tick that sees it.
 // No heap; Cost: O(frames received + R) per tick plus the controller's tick.
 
 #include <cstdint>
@@ -36,6 +44,8 @@ inline protocol::TripReason to_protocol(TripReason r) {
     case TripReason::deadline_overrun: return protocol::TripReason::internal;
     case TripReason::operator_stop: return protocol::TripReason::operator_stop;
     case TripReason::ground_motion_underrun: return protocol::TripReason::ground_motion;
+    case TripReason::node_fault: return protocol::TripReason::node_fault;
+    case TripReason::bus_off: return protocol::TripReason::bus_off;
   }
   return protocol::TripReason::internal;
 }
@@ -46,6 +56,10 @@ struct NodeCounters {
   protocol::DecodeCounts feedback_decode{};
   std::uint32_t foreign_frames = 0;      // other identifiers on the bus (ignored)
   std::uint32_t superseded_feedback = 0; // valid frames replaced by a newer one in the same tick
+  std::uint32_t repeated_ignored = 0;    // valid frames not used because their counter repeated
+  std::uint32_t node_fault_frames = 0;   // valid frames with the node's fault flag set
+  std::uint32_t range_edge_frames = 0;   // valid frames with a value at the edge of its field
+  std::uint32_t bus_off_ticks = 0;       // ticks on which the port reported bus-off
   std::uint32_t send_failures = 0;       // command / heartbeat / status frames the port refused
   std::uint32_t command_clipped = 0;     // commands saturated to the field range
 };
@@ -57,13 +71,14 @@ class ControllerNode {
 
   // Preconditions: config.actuator_count == R and protocol::is_valid(config); `port` outlives this.
   ControllerNode(hal::CanPort& port, const protocol::Config& config, double dt_s)
-      : port_(port), cfg_(config), dt_(dt_s) {}
+      : port_(port), cfg_(config), dt_(dt_s), range_(protocol::feedback_range(config)) {}
   ControllerNode(const ControllerNode&) = delete;
   ControllerNode& operator=(const ControllerNode&) = delete;
 
   Ctl& controller() { return ctl_; }
   const NodeCounters& counters() const { return counters_; }
   const protocol::SequenceCounts& feedback_sequence() const { return sequence_.counts(); }
+  const protocol::SequenceTracker& feedback_sequence_tracker() const { return sequence_; }
   // Receive timestamp (the port's monotonic clock) of the newest valid feedback frame, and
   // whether the last tick had one (for command-to-feedback latency statistics).
   std::uint64_t last_feedback_timestamp_ns() const { return last_feedback_ns_; }
@@ -90,6 +105,7 @@ class ControllerNode {
  private:
   TickOutput<R> step(const GroundSample& ground, double last_tick_duration_s) {
     bool fresh = false;
+    TripReason fault = TripReason::none;  // a bus-level protection that fired this tick
     hal::ReceivedFrame rx;
     while (port_.receive(rx) == hal::CanStatus::ok) {
       if (rx.frame.id != protocol::feedback_id(cfg_)) {
@@ -100,15 +116,34 @@ class ControllerNode {
       const protocol::DecodeResult d = protocol::decode_feedback(rx.frame, cfg_, fb);
       counters_.feedback_decode.count(d);
       if (d != protocol::DecodeResult::ok) continue;
-      sequence_.update(fb.counter);
+      if (sequence_.update(fb.counter).status == protocol::SequenceStatus::repeated) {
+        ++counters_.repeated_ignored;
+        continue;
+      }
       if (fresh) ++counters_.superseded_feedback;
       fresh = true;
       last_feedback_ns_ = rx.timestamp_ns;
+      bool edge = false;
       for (int j = 0; j < R; ++j) {
-        input_.measured_force_N(j) = fb.force_n[static_cast<std::size_t>(j)];
-        if (fb.displacement_mask & (1u << j)) input_.measured_displacement_m(j) = fb.displacement_m[static_cast<std::size_t>(j)];
+        const auto i = static_cast<std::size_t>(j);
+        input_.measured_force_N(j) = fb.force_n[i];
+        if (protocol::at_range_edge(fb.force_n[i], range_.force_n)) edge = true, fault = TripReason::force_limit;
+        if (fb.displacement_mask & (1u << j)) {
+          input_.measured_displacement_m(j) = fb.displacement_m[i];
+          if (protocol::at_range_edge(fb.displacement_m[i], range_.displacement_m)) edge = true, fault = TripReason::stroke_limit;
+        }
+      }
+      if (edge) ++counters_.range_edge_frames;
+      if (fb.flags_present && fb.flags.fault) {
+        ++counters_.node_fault_frames;
+        fault = TripReason::node_fault;
       }
     }
+    if (port_.bus_state() == hal::BusState::bus_off) {
+      ++counters_.bus_off_ticks;
+      fault = TripReason::bus_off;
+    }
+    ctl_.fault(fault);  // no-op unless RUNNING and a protection fired
     input_.feedback_fresh = fresh;
     input_.ground_accel_mps2 = ground.accel_mps2;
     input_.ground_fresh = ground.fresh;
@@ -155,6 +190,7 @@ class ControllerNode {
   hal::CanPort& port_;
   protocol::Config cfg_;
   double dt_;
+  protocol::FeedbackRange range_;
   Ctl ctl_;
   TickInput<R> input_{};
   protocol::CanFrame frame_{};

@@ -19,6 +19,8 @@ enum class TripReason : std::uint8_t {
   deadline_overrun, // a tick took longer than its budget
   operator_stop,    // stop() while running
   ground_motion_underrun,  // the streamed ground motion ran dry for too many ticks
+  node_fault,       // the actuator node flagged a fault in its feedback (sensor, limit, ...)
+  bus_off,          // the controller's CAN port went bus-off: no command reaches the node
 };
 
 inline const char* to_string(State s) {
@@ -44,6 +46,8 @@ inline const char* to_string(TripReason r) {
     case TripReason::deadline_overrun: return "deadline_overrun";
     case TripReason::operator_stop: return "operator_stop";
     case TripReason::ground_motion_underrun: return "ground_motion_underrun";
+    case TripReason::node_fault: return "node_fault";
+    case TripReason::bus_off: return "bus_off";
   }
   return "?";
 }

@@ -52,8 +52,9 @@ enum class TripReason : std::uint8_t {
   internal = 11,            // watchdog, overrun, assertion
   energy_injection = 12,    // the interface kept injecting energy (docs/safety.md)
   ground_motion = 13,       // the streamed ground motion ran dry (underruns)
+  bus_off = 14,             // the controller's CAN controller went bus-off
 };
-inline constexpr std::uint8_t kMaxTripReason = 13;
+inline constexpr std::uint8_t kMaxTripReason = 14;
 
 // Actuator node fault bits (NodeStatus::faults).
 namespace node_fault {
@@ -88,6 +89,18 @@ std::uint8_t feedback_length(const Config& config);
 // Number of ticks after which every displacement has been carried once: 1 (classic 1, FD),
 // 2 (classic 2), 4 (classic 3; the 4th slot carries the node flags).
 unsigned displacement_cycle(const Config& config);
+
+// The largest magnitudes a feedback frame's fields can carry (field_max x LSB of the layout in
+// use). The encoder saturates larger values to them, so a decoded value whose magnitude reaches
+// them is "at least this much": the receiver cannot know the true value (docs/safety.md).
+// Precondition: is_valid(config). Cost: O(1).
+struct FeedbackRange {
+  double force_n;
+  double displacement_m;
+};
+FeedbackRange feedback_range(const Config& config);
+// True when a decoded feedback value is at the edge of its field (|value| >= the range above).
+inline bool at_range_edge(double value, double range) { return !(value < range && value > -range); }
 
 enum class EncodeResult : std::uint8_t {
   ok,

@@ -58,6 +58,8 @@ class SequenceTracker {
   void clear_counts() { counts_ = SequenceCounts{}; }
   const SequenceCounts& counts() const { return counts_; }
   bool synced() const { return synced_; }
+  // The last counter seen (meaningful when synced()).
+  std::uint8_t previous() const { return previous_; }
 
  private:
   SequenceCounts counts_{};

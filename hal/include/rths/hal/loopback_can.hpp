@@ -1,7 +1,9 @@
 #pragma once
 // An in-process CAN bus between two endpoints, for unit tests: what one sends the other receives,
 // through fixed-capacity queues (a full queue drops and counts, like a real receive buffer).
-// Single-threaded; no heap. Endpoint::inject_fault lets a test corrupt or drop frames in flight.
+// Single-threaded; no heap. The test hooks drop or corrupt frames in flight and take an endpoint
+// bus-off (it then sends nothing, returns CanStatus::bus_off, and the frames meant for it are
+// lost and counted in its receive_dropped, as for a controller that has left the bus).
 
 #include <array>
 #include <cstdint>
@@ -16,6 +18,7 @@ class LoopbackCan {
   class Endpoint : public CanPort {
    public:
     CanStatus send(const CanFrame& frame) override {
+      if (bus_off_) return CanStatus::bus_off;
       if (drop_next_ > 0) {
         --drop_next_;
         ++counters_.sent;  // it left this node; the bus lost it
@@ -26,8 +29,8 @@ class LoopbackCan {
         --flip_next_;
         f.data[static_cast<std::size_t>(f.len - 1)] ^= 0x01;  // one bit in the payload
       }
-      if (!peer_->push(f, now_ns_)) return CanStatus::ok;  // sent; dropped at the receiver (counted there)
       ++counters_.sent;
+      peer_->push(f, now_ns_);  // a full or bus-off receiver drops it and counts it
       return CanStatus::ok;
     }
     CanStatus receive(ReceivedFrame& out) override {
@@ -42,16 +45,24 @@ class LoopbackCan {
       return CanStatus::ok;
     }
     const CanCounters& counters() const override { return counters_; }
+    BusState bus_state() const override { return bus_off_ ? BusState::bus_off : BusState::error_active; }
 
     // Test hooks: lose the next n frames this endpoint sends, or flip a bit in them.
     void drop_next(int n) { drop_next_ = n; }
     void corrupt_next(int n) { flip_next_ = n; }
     void set_time_ns(std::uint64_t t) { now_ns_ = t; }
+    // Frames waiting to be received.
+    int pending() const { return count_; }
+    // Bus-off from now on (true) or recovered (false); entering it counts a bus_off_event.
+    void set_bus_off(bool off) {
+      if (off && !bus_off_) ++counters_.bus_off_events;
+      bus_off_ = off;
+    }
 
    private:
     friend class LoopbackCan;
     bool push(const CanFrame& f, std::uint64_t t) {
-      if (count_ == Capacity) {
+      if (count_ == Capacity || bus_off_) {
         ++counters_.receive_dropped;
         return false;
       }
@@ -63,6 +74,7 @@ class LoopbackCan {
     std::array<ReceivedFrame, Capacity> queue_{};
     int head_ = 0, count_ = 0;
     int drop_next_ = 0, flip_next_ = 0;
+    bool bus_off_ = false;
     std::uint64_t now_ns_ = 0;
     CanCounters counters_{};
   };
