@@ -2,6 +2,7 @@
 // header-only control code with the firmware flags (no exceptions, no RTTI, EIGEN_NO_MALLOC) in
 // the rths_firmware_freestanding_check object library, for float and for Q31.32 fixed point.
 
+#include "rths/control/command_generator.hpp"
 #include "rths/control/controller.hpp"
 #include "rths/control/controller_node.hpp"
 #include "rths/control/ground_motion_buffer.hpp"
@@ -38,9 +39,21 @@ PreloadedGround<64> preloaded(record);
 StreamedGroundMotion<16> ring;
 StreamedGround<16> streamed(ring);
 
+CommandGenerator<1, float> generator;
+CommandGenerator<1, fixed::Q31_32> generator_q;
+
+template <typename G>
+double generate_for_build_check(G& g) {
+  if (!g.configure(10, 3)) return -1.0;
+  g.reset(G::VecR::Zero());
+  g.set_target(G::VecR::Constant(typename G::VecR::Scalar(0.001)));
+  return static_cast<double>(g.next()(0));
+}
+
 double instantiate_controller_for_build_check(const model::Story* stories, std::size_t count) {
   return run_for_build_check<float>(stories, count) + run_for_build_check<fixed::Q31_32>(stories, count) +
-         node.tick(0.0, 0.0).command_m(0) + node.tick(preloaded, 0.0).command_m(0) + node.tick(streamed, 0.0).command_m(0);
+         node.tick(0.0, 0.0).command_m(0) + node.tick(preloaded, 0.0).command_m(0) + node.tick(streamed, 0.0).command_m(0) +
+         generate_for_build_check(generator) + generate_for_build_check(generator_q);
 }
 
 }  // namespace rths::control::detail
