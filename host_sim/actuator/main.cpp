@@ -14,6 +14,7 @@
 #include <poll.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -102,6 +103,13 @@ int run(int argc, char** argv) {
   app.add_option("--silence", silence, "Send nothing from run time S (for FOR s; default for good): S[,FOR]");
   app.add_option("--stuck-at", stuck, "Measured values freeze from this run time [s]");
   app.add_option("--restart-at", restart, "The node restarts at this run time [s] (50 ms without answers)");
+  double duplicate = 0.0, frozen = -1.0, force_nan = -1.0;
+  std::string counter_jump, force_offset;
+  app.add_option("--duplicate-rate", duplicate, "Feedback frames sent twice, same counter [0..1]");
+  app.add_option("--counter-jump-at", counter_jump, "The feedback counter skips BY values (default 5) once at run time S: S[,BY]");
+  app.add_option("--counter-frozen-at", frozen, "The feedback counter stops advancing from this run time [s]");
+  app.add_option("--force-nan-at", force_nan, "The force sensor reads NaN from this run time [s] (sensor fault)");
+  app.add_option("--force-offset", force_offset, "The force reads N newtons more from run time S: S,N");
   app.add_option("--force-lsb-n", force_lsb, "Protocol force LSB [N] (default 0.5; both nodes must agree)");
   app.add_option("--displacement-lsb-m", disp_lsb, "Protocol displacement LSB [m] (default 5e-6)");
   app.add_option("--stroke-limit-m", cfg_stroke, "Node stroke limit [m] (LIMIT_ACTIVE, FAULT)")->capture_default_str();
@@ -143,6 +151,23 @@ int run(int argc, char** argv) {
   }
   cfg.faults.stuck_at_s = stuck;
   cfg.faults.restart_at_s = restart;
+  cfg.faults.feedback_duplicate_rate = duplicate;
+  if (!counter_jump.empty()) {
+    const auto v = numbers(counter_jump, "--counter-jump-at");
+    if (v.empty() || v.size() > 2) throw BadInput("--counter-jump-at takes S or S,BY");
+    cfg.faults.counter_jump_at_s = v[0];
+    if (v.size() == 2) {
+      if (v[1] != std::floor(v[1])) throw BadInput("--counter-jump-at: BY must be a whole number 1..15");
+      cfg.faults.counter_jump_by = static_cast<int>(v[1]);
+    }
+  }
+  cfg.faults.counter_frozen_at_s = frozen;
+  cfg.faults.force_nan_at_s = force_nan;
+  if (!force_offset.empty()) {
+    const auto v = numbers(force_offset, "--force-offset");
+    if (v.size() != 2) throw BadInput("--force-offset takes S,N");
+    cfg.faults.force_offset_at_s = v[0], cfg.faults.force_offset_N = v[1];
+  }
   if (force_lsb > 0.0) cfg.protocol.scaling.force_lsb_n = force_lsb;
   if (disp_lsb > 0.0) cfg.protocol.scaling.displacement_lsb_m = disp_lsb;
   cfg.protocol.actuator_count = static_cast<std::uint8_t>(sim::Specimen(model.stories).interface_stories());
@@ -172,6 +197,7 @@ int run(int argc, char** argv) {
   double finished_at = -1.0;
   std::uint32_t commands_seen = 0;
   double last_change = t0;
+  bool bus_off = false;
   pollfd pfd{port.native_handle(), POLLIN, 0};
   while (!g_stop.load()) {
     ::poll(&pfd, 1, 1);  // wake on a frame, or every millisecond for the timers
@@ -183,10 +209,11 @@ int run(int argc, char** argv) {
     if (done && finished_at < 0.0) finished_at = now;
     if (finished_at >= 0.0 && now - last_change > idle_exit) break;
     if (now - t0 > max_run) break;
-    if (port.bus_state() == hal::BusState::bus_off) {
-      std::fprintf(stderr, "rths-actuator: %s is bus-off\n", iface.c_str());
-      break;
-    }
+    // Bus-off: the node keeps running, like a drive whose CAN controller left the bus: its sends
+    // fail (counted), the missing commands time it out and it holds; it goes on once the bus is back.
+    const bool off = port.bus_state() == hal::BusState::bus_off;
+    if (off != bus_off) std::fprintf(stderr, "rths-actuator: %s %s\n", iface.c_str(), off ? "is bus-off" : "is back on the bus");
+    bus_off = off;
   }
   port.set_log_sink(nullptr);
   if (!log_path.empty()) log.close();
@@ -211,12 +238,16 @@ int run(int argc, char** argv) {
   j["feedback_silenced"] = c.feedback_silenced;
   j["send_failures"] = c.send_failures;
   j["restarts"] = c.restarts;
+  j["ignored_while_restarting"] = c.ignored_while_restarting;
+  j["feedback_duplicated"] = c.feedback_duplicated;
+  j["feedback_clipped"] = c.feedback_clipped;
+  j["sensor_faults"] = c.sensor_faults;
   std::vector<double> peak(node.peak_abs_displacement().data(), node.peak_abs_displacement().data() + node.peak_abs_displacement().size());
   j["peak_abs_physical_disp_m"] = peak;
   j["can"] = {{"sent", port.counters().sent}, {"received", port.counters().received},
               {"receive_dropped", port.counters().receive_dropped}, {"send_would_block", port.counters().send_would_block},
               {"send_no_buffer", port.counters().send_no_buffer}, {"bus_off_events", port.counters().bus_off_events}};
-  if (!log_path.empty()) j["log"] = {{"path", log_path}, {"written", log.written()}, {"dropped", log.dropped()}};
+  if (!log_path.empty()) j["log"] = {{"path", log_path}, {"written", log.written()}, {"dropped", log.dropped()}, {"failed", log.failed()}};
   if (!json_path.empty()) {
     std::ofstream out(json_path);
     out << j.dump(2) << "\n";

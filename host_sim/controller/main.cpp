@@ -5,19 +5,25 @@
 //                   [--duration-s S] [--limit FILE] [--interlock on|off] [--compensation none|poly:N|adaptive]
 //                   [--compensated-delay-s S] [--stroke-limit-m X] [--force-limit-n X]
 //                   [--force-lsb-n X] [--displacement-lsb-m X] [--log FILE] [--json FILE] [--history FILE]
-//                   [--rt-priority P] [--wait-node-s S]
+//                   [--rt-priority P] [--wait-node-s S] [--deadline-s S] [--stream]
 // Sequence: configure, arm (the limit artifact is checked: integrity, model hash, dt), wait for
 // the actuator node to answer, start, run the record, ramp home, write the summary.
+// The record is preloaded (PreloadedGround: up to 262144 samples at the record's own step), or
+// with --stream fed one sample per tick through the firmware's StreamedGroundMotion ring by a
+// feeder thread (StreamedGround), as a lab PC streams a long record to the rig: any length.
 // Exit codes: 0 COMPLETED, 1 internal error, 2 bad input, 3 refused to arm, 4 bus failure or no
 // actuator node, 5 TRIPPED (the summary says why).
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "compensation_option.hpp"
 #include "excitation.hpp"
@@ -54,10 +60,101 @@ struct Settings {
   sim::GroundMotion ground;
   std::string iface, log_path, json_path, history_path;
   int rt_priority = 80;
+  bool stream = false;
 };
 
 // 2 MiB of record at any step: a 31 s record at 2048 Hz needs 64 Ki samples.
 control::GroundMotionBuffer<1 << 18> g_record;
+// --stream: 16 Ki samples (8 s at 2048 Hz, 128 KiB) kept filled ahead of the control thread.
+constexpr int kStreamCapacity = 1 << 14;
+control::StreamedGroundMotion<kStreamCapacity> g_stream;
+
+// Passes a source through and keeps the sample of the last tick (for the history).
+class LastSampleGround final : public control::GroundSource {
+ public:
+  explicit LastSampleGround(control::GroundSource& inner) : inner_(inner) {}
+  bool ended(double t) const override { return inner_.ended(t); }
+  control::GroundSample next(double t) override {
+    const control::GroundSample g = inner_.next(t);
+    last_ = g.accel_mps2;
+    return g;
+  }
+  double last() const { return last_; }
+
+ private:
+  control::GroundSource& inner_;
+  double last_ = 0.0;
+};
+
+// The lab-PC side of --stream: the record, resampled to the tick by linear interpolation (the
+// values PreloadedGround would read, GroundMotionBuffer::at(k * dt)), pushed into the ring from a
+// thread of its own (SCHED_OTHER: it is started before the real-time setup). It fills the ring,
+// then tops it up whenever a quarter of it has been used; close() once the last sample is in.
+class GroundFeeder {
+ public:
+  GroundFeeder(const std::vector<double>& samples, double record_dt_s, long ticks, double dt_s,
+               control::StreamedGroundMotion<kStreamCapacity>& ring, control::StreamedGround<kStreamCapacity>& source)
+      : samples_(samples), record_dt_(record_dt_s), ticks_(ticks), dt_(dt_s), ring_(ring), source_(source) {}
+  GroundFeeder(const GroundFeeder&) = delete;
+  GroundFeeder& operator=(const GroundFeeder&) = delete;
+  ~GroundFeeder() { stop(); }
+
+  void start() {
+    thread_ = std::thread([this] { run(); });
+    // The run may start only with a full ring (or the whole record in it).
+    while (!primed_.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  void stop() {
+    stop_.store(true, std::memory_order_release);
+    if (thread_.joinable()) thread_.join();
+  }
+  long pushed() const { return next_.load(std::memory_order_acquire); }
+  // The lowest fill seen at a top-up once primed (the margin the control thread had), or the capacity.
+  int min_fill() const { return min_fill_.load(std::memory_order_acquire); }
+
+ private:
+  double at(long k) const {  // GroundMotionBuffer::at(k * dt) on the record
+    const double x = static_cast<double>(k) * dt_ / record_dt_;
+    const auto i = static_cast<std::size_t>(x);
+    if (i + 1 >= samples_.size()) return samples_.back();
+    const double f = x - static_cast<double>(i);
+    return samples_[i] + (samples_[i + 1] - samples_[i]) * f;
+  }
+  void run() {
+    // Top up once a quarter of the ring has been used; look every 10 ms (cheap, and stop() is
+    // answered within 10 ms).
+    long k = 0;
+    bool primed = false;
+    while (!stop_.load(std::memory_order_acquire)) {
+      if (primed) {
+        const int fill = ring_.size();
+        if (fill > kStreamCapacity - kStreamCapacity / 4) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          continue;
+        }
+        if (fill < min_fill_.load(std::memory_order_relaxed)) min_fill_.store(fill, std::memory_order_release);
+      }
+      while (k < ticks_ && !ring_.full()) {
+        ring_.push(at(k));  // cannot fail: only this thread pushes, and the ring is not full
+        next_.store(++k, std::memory_order_release);
+      }
+      if (k >= ticks_) source_.close();
+      if (!primed) primed = true, primed_.store(true, std::memory_order_release);
+      if (k >= ticks_) return;
+    }
+  }
+
+  const std::vector<double>& samples_;
+  const double record_dt_;
+  const long ticks_;
+  const double dt_;
+  control::StreamedGroundMotion<kStreamCapacity>& ring_;
+  control::StreamedGround<kStreamCapacity>& source_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false}, primed_{false};
+  std::atomic<long> next_{0};
+  std::atomic<int> min_fill_{kStreamCapacity};
+};
 
 nlohmann::json stats_us(const hal::LatenessHistogram& h) {
   return {{"count", h.count()}, {"p50_us", h.quantile(0.5) * 1e-3}, {"p99_us", h.quantile(0.99) * 1e-3},
@@ -94,23 +191,40 @@ int run_node(const Settings& s) {
     port.set_log_sink(&log);
   }
   std::vector<double> samples = s.ground.accel_mps2;
-  if (samples.size() > static_cast<std::size_t>(g_record.capacity())) throw BadInput("the ground motion has more than 262144 samples");
-  if (!g_record.load(samples.data(), static_cast<int>(samples.size()), s.ground.dt_s)) throw BadInput("the ground motion has a bad sample or step");
+  for (const double a : samples)
+    if (!std::isfinite(a)) throw BadInput("the ground motion has a bad sample or step");
+  if (samples.empty() || !(s.ground.dt_s > 0.0)) throw BadInput("the ground motion has a bad sample or step");
   // The run lasts the record or --duration-s, whichever is shorter: a record cut to length.
-  control::GroundMotionBuffer<1 << 18>& record = g_record;
-  if (s.duration > 0.0 && s.duration < record.duration_s()) {
-    const int n = static_cast<int>(std::floor(s.duration / s.ground.dt_s)) + 1;
-    if (!record.load(samples.data(), n, s.ground.dt_s)) throw BadInput("could not cut the record");
+  if (s.duration > 0.0 && s.duration < s.ground.duration_s())
+    samples.resize(static_cast<std::size_t>(std::floor(s.duration / s.ground.dt_s)) + 1);
+  const double record_s = samples.size() > 1 ? static_cast<double>(samples.size() - 1) * s.ground.dt_s : 0.0;
+  std::unique_ptr<control::GroundSource> ground;
+  std::unique_ptr<control::StreamedGround<kStreamCapacity>> streamed;
+  std::unique_ptr<GroundFeeder> feeder;
+  long stream_ticks = 0;
+  if (!s.stream) {
+    if (samples.size() > static_cast<std::size_t>(g_record.capacity()))
+      throw BadInput("the ground motion has more than 262144 samples (--stream takes any length)");
+    if (!g_record.load(samples.data(), static_cast<int>(samples.size()), s.ground.dt_s)) throw BadInput("the ground motion has a bad sample or step");
+    ground = std::make_unique<control::PreloadedGround<1 << 18>>(g_record);
+  } else {
+    // One sample per run tick k while k * dt is before the record's end: the ticks PreloadedGround
+    // runs (its ended(): t >= duration - 1 ns).
+    while (static_cast<double>(stream_ticks) * s.dt < record_s - 1e-9) ++stream_ticks;
+    g_stream.clear();
+    streamed = std::make_unique<control::StreamedGround<kStreamCapacity>>(g_stream);
+    feeder = std::make_unique<GroundFeeder>(samples, s.ground.dt_s, stream_ticks, s.dt, g_stream, *streamed);
+    feeder->start();  // before the real-time setup: the feeder thread stays SCHED_OTHER
   }
-  control::PreloadedGround<1 << 18> ground(record);
+  LastSampleGround source(s.stream ? static_cast<control::GroundSource&>(*streamed) : *ground);
 
   hal::RealtimeRequest rq;
   rq.priority = s.rt_priority;
   const hal::RealtimeReport rt = hal::RealtimeSetup::apply(rq);
   if (!rt.all_applied()) std::fprintf(stderr, "rths-controller: warning: %s\n", rt.warning.data());
 
-  const long expected_ticks = std::lround((record.duration_s() + s.controller.ramp_time_s + s.wait_node_s) / s.dt) + 4096;
-  std::vector<std::array<double, 4>> history;
+  const long expected_ticks = std::lround((record_s + s.controller.ramp_time_s + s.wait_node_s) / s.dt) + 4096;
+  std::vector<std::array<double, 5>> history;
   history.reserve(static_cast<std::size_t>(expected_ticks));
 
   hal::AbsoluteTimeTick tick(static_cast<std::uint64_t>(std::llround(s.dt * 1e9)));
@@ -127,7 +241,7 @@ int run_node(const Settings& s) {
     hal::TickInfo info;
     tick.wait_next(info);
     const std::uint64_t t_begin = clock.now_ns();
-    const control::TickOutput<1> out = node->tick(ground, last_duration);
+    const control::TickOutput<1> out = node->tick(source, last_duration);
     const std::uint64_t t_end = clock.now_ns();
     if (node->last_tick_had_feedback() && last_send_ns != 0 && node->last_feedback_timestamp_ns() > last_send_ns)
       latency.record(node->last_feedback_timestamp_ns() - last_send_ns);
@@ -143,6 +257,7 @@ int run_node(const Settings& s) {
         std::fprintf(stderr, "rths-controller: no actuator node answered on %s within %.1f s\n", s.iface.c_str(), s.wait_node_s);
         port.set_log_sink(nullptr);
         if (!s.log_path.empty()) log.close();
+        if (feeder) feeder->stop();
         return kBus;
       }
       continue;
@@ -151,7 +266,7 @@ int run_node(const Settings& s) {
     ++run_ticks;
     if (info.missed_periods > 0) ++late_ticks, missed += info.missed_periods;
     history.push_back({ctl.time_s(), control::as_double(ctl.substructure().displacement()(0)), out.command_m(0),
-                       static_cast<double>(static_cast<int>(out.state))});
+                       static_cast<double>(static_cast<int>(out.state)), source.last()});
     if (out.state == control::State::completed || out.state == control::State::tripped) {
       if (after == 0 && out.state == control::State::tripped && !s.log_path.empty()) log.flush(100);
       if (++after > tail) break;
@@ -159,6 +274,7 @@ int run_node(const Settings& s) {
   }
   port.set_log_sink(nullptr);
   if (!s.log_path.empty()) log.close();
+  if (feeder) feeder->stop();
   if (rt.fifo_applied || rt.memory_locked) hal::RealtimeSetup::revert(rt);
 
   const hal::TickStatistics ts = tick.statistics();  // the whole process, wait included
@@ -177,12 +293,14 @@ int run_node(const Settings& s) {
   j["ticks"] = run_ticks;
   j["realtime"] = {{"sched_fifo", rt.fifo_applied}, {"priority", rt.priority}, {"mlockall", rt.memory_locked},
                    {"warning", std::string(rt.warning.data())}};
-  j["timing"] = {{"lateness", stats_us(lateness)}, {"deadline_misses", late_ticks}, {"missed_periods", missed},
+  j["timing"] = {{"lateness", stats_us(lateness)}, {"deadline_s", s.controller.deadline_s}, {"deadline_misses", late_ticks}, {"missed_periods", missed},
                  {"process_overruns", ts.overruns}, {"sleep_errors", ts.sleep_errors},
                  {"command_to_feedback", stats_us(latency)}};
   j["feedback"] = {{"frames", fb.frames}, {"in_order", fb.in_order}, {"lost_frames", fb.lost_frames}, {"repeated", fb.repeated},
                    {"bad_crc", nc.feedback_decode[protocol::DecodeResult::bad_crc]}, {"superseded", nc.superseded_feedback},
-                   {"foreign_frames", nc.foreign_frames}, {"send_failures", nc.send_failures}};
+                   {"foreign_frames", nc.foreign_frames}, {"send_failures", nc.send_failures},
+                   {"repeated_ignored", nc.repeated_ignored}, {"node_fault_frames", nc.node_fault_frames},
+                   {"range_edge_frames", nc.range_edge_frames}, {"bus_off_ticks", nc.bus_off_ticks}};
   // Bus load, worst case (stuff bits included, IFS not: docs/protocol.md): the per-tick frames at
   // their lengths, every other frame counted as a DLC 6 status frame.
   const double elapsed = static_cast<double>(ts.ticks) * s.dt;  // the port counts the whole process
@@ -196,14 +314,20 @@ int run_node(const Settings& s) {
   double peak = 0.0;
   for (const auto& h : history) peak = std::max(peak, std::abs(h[1]));
   j["peak_abs_numerical_disp_m"] = peak;
+  j["ground"] = {{"source", s.stream ? "streamed" : "preloaded"}, {"record_samples", samples.size()},
+                 {"record_dt_s", s.ground.dt_s}, {"record_s", record_s}};
+  if (s.stream)
+    j["ground"].update({{"stream_capacity", kStreamCapacity}, {"stream_samples", stream_ticks}, {"pushed", feeder->pushed()},
+                        {"underruns", g_stream.underruns()}, {"overflows", g_stream.overflows()},
+                        {"min_fill", feeder->min_fill()}});
   if (!s.log_path.empty())
     j["log"] = {{"path", s.log_path}, {"written", log.written()}, {"dropped", log.dropped()}, {"failed", log.failed()}};
   if (!s.history_path.empty()) {
     std::ofstream h(s.history_path);
-    h << "time_s,x1_m,command_m,state\n";
+    h << "time_s,x1_m,command_m,state,ground_mps2\n";
     char line[160];
     for (const auto& r : history) {
-      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d\n", r[0], r[1], r[2], static_cast<int>(r[3]));
+      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d,%.17g\n", r[0], r[1], r[2], static_cast<int>(r[3]), r[4]);
       h << line;
     }
     if (!h) throw BadInput("could not write " + s.history_path);
@@ -224,7 +348,7 @@ int run(int argc, char** argv) {
   CLI::App app{"rths-controller " + std::string(kVersion) + ": the controller firmware on Linux (SocketCAN)"};
   Settings s;
   std::string model_path, excitation, limit_path, interlock = "on", compensation = "none";
-  double scale_g = 0.0, force_lsb = 0.0, disp_lsb = 0.0, comp_delay = 0.0;
+  double scale_g = 0.0, force_lsb = 0.0, disp_lsb = 0.0, comp_delay = 0.0, deadline = -1.0;
   s.iface = "vcan0";
   // A run plan is a TOML file of the same settings, keyed by option name (docs/cli.md):
   //   model = "examples/paper_2dof.toml"   can = "vcan0"   excitation = "elcentro.csv"   scale-g = 0.5
@@ -250,6 +374,12 @@ int run(int argc, char** argv) {
   app.add_option("--history", s.history_path, "Write the time history (CSV)");
   app.add_option("--rt-priority", s.rt_priority, "SCHED_FIFO priority")->capture_default_str();
   app.add_option("--wait-node-s", s.wait_node_s, "How long to wait for the actuator node")->capture_default_str();
+  app.add_option("--deadline-s", deadline,
+                 "Tick compute budget [s]: a tick that computes longer trips deadline_overrun (default: the tick; "
+                 "0: not monitored, e.g. under valgrind)");
+  app.add_flag("--stream", s.stream,
+               "Stream the record to the control thread through a ring (StreamedGroundMotion) from a feeder thread, "
+               "resampled to the tick, instead of preloading it (262144 samples at most): a record of any length");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ConfigError& e) {
@@ -265,7 +395,9 @@ int run(int argc, char** argv) {
   s.ground = sim::load_run_excitation(excitation, s.dt, scale_g);
   if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
   s.controller.interlock = interlock == "on";
-  s.controller.deadline_s = s.dt;  // a tick that computes for longer than its period trips
+  // A tick that computes for longer than its period trips (--deadline-s: another budget, 0 none).
+  if (deadline != -1.0 && (!(deadline >= 0.0) || !std::isfinite(deadline))) throw BadInput("--deadline-s must be >= 0");
+  s.controller.deadline_s = deadline == -1.0 ? s.dt : deadline;
   if (const std::string e = sim::parse_compensation(compensation, s.controller); !e.empty()) throw BadInput(e);
   if (s.controller.compensation == control::CompensationMode::polynomial) s.controller.compensated_delay_s = comp_delay;
   if (force_lsb > 0.0) s.protocol.scaling.force_lsb_n = force_lsb;

@@ -55,3 +55,27 @@ set_tests_properties(hil.table5 PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQU
 add_test(NAME hil.native_mode
   COMMAND bash "${_vm}/native_mode.sh" --work "${CMAKE_CURRENT_BINARY_DIR}/native_mode")
 set_tests_properties(hil.native_mode PROPERTIES LABELS hil TIMEOUT 600 FIXTURES_REQUIRED hil_vm)
+
+# Issue 6, point 4: rths-controller and rths-actuator over vcan0 in the VM, each under valgrind's
+# memcheck (dt = 40/2048 s, no tick budget: see the script); no memcheck error, no definite leak, COMPLETED.
+add_test(NAME hil.valgrind
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/valgrind_hil.sh" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/valgrind")
+set_tests_properties(hil.valgrind PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm)
+
+# rths-controller --stream (the record fed through the firmware's StreamedGroundMotion ring by a
+# feeder thread) against the preloaded record: the same ground sample every tick, the same run.
+add_test(NAME hil.stream
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/stream_hil.sh" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/stream")
+set_tests_properties(hil.stream PROPERTIES LABELS hil TIMEOUT 900 FIXTURES_REQUIRED hil_vm)
+
+# Issue 6, point 5: a soak, 600 s of virtual time at 2048 Hz over vcan0 in the VM, both nodes logging
+# every frame: COMPLETED, no deadline miss, no lost log record, every frame accounted for.
+add_test(NAME hil.soak
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/soak_hil.sh" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/soak")
+set_tests_properties(hil.soak PROPERTIES LABELS "hil;soak" TIMEOUT 3600 FIXTURES_REQUIRED hil_vm)
+
+# The fault matrix of docs/safety.md over vcan0: one run per fault in one boot, reactions and
+# frame accounting checked by check_fault_matrix_hil.py.
+add_test(NAME hil.fault_matrix
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/fault_matrix_hil.sh" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/fault_matrix")
+set_tests_properties(hil.fault_matrix PROPERTIES LABELS hil TIMEOUT 900 FIXTURES_REQUIRED hil_vm)

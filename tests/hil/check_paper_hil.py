@@ -37,6 +37,23 @@ def log_counts(path):
     return counts, bad
 
 
+def frames(path, frame_id, direction):
+    """Timestamps of the frames with this identifier and direction in a candump -L log."""
+    tag = f" {frame_id:03X}#"
+    with open(path) as f:
+        for line in f:
+            if tag in line and line.rstrip().endswith(" " + direction):
+                yield float(line[1:line.index(")")])
+
+
+def first_time(path, frame_id, direction):
+    return next(frames(path, frame_id, direction), float("inf"))
+
+
+def sent_before(path, frame_id, t):
+    return sum(1 for ts in frames(path, frame_id, "T") if ts < t)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", required=True)
@@ -112,10 +129,13 @@ def main():
     c, cbad = log_counts(f"{a.out}/controller.log")
     n, nbad = log_counts(f"{a.out}/actuator.log")
     check(cbad == 0 and nbad == 0, "both logs parse as candump -L")
-    for frame_id, sender, receiver in ((0x100, c, n), (0x101, n, c)):
+    # The controller's first commands may go out before the node's socket is open: they are the
+    # ones logged before the node's first reception.
+    early = sent_before(f"{a.out}/controller.log", 0x100, first_time(f"{a.out}/actuator.log", 0x100, "R"))
+    for frame_id, sender, receiver, before in ((0x100, c, n, early), (0x101, n, c, 0)):
         sent, got = sender.get(("T", frame_id), 0), receiver.get(("R", frame_id), 0)
-        print(f"0x{frame_id:03X}: {sent} sent, {got} received")
-        check(sent > 0 and 0 <= sent - got <= 1, f"log of 0x{frame_id:03X} complete")
+        print(f"0x{frame_id:03X}: {sent} sent, {got} received, {before} before the node listened")
+        check(sent > 0 and 0 <= sent - before - got <= 1, f"log of 0x{frame_id:03X} complete")
     check(ctl["log"]["dropped"] == 0 and act["log"]["dropped"] == 0, "no log record lost")
     return 1 if failures else 0
 

@@ -26,6 +26,8 @@ packages=(
   iproute2          # 'ip link add vcan0 type vcan' if busybox's ip cannot
   can-utils         # cansend / candump, used by smoke.sh inside the guest
   gcc g++ libc6-dev # smoke.sh compiles its probes with the host compiler
+  valgrind          # valgrind_hil.sh: memcheck on rths-controller and rths-actuator in the guest
+  libc6-dbg         # valgrind needs ld.so's symbols (strlen redirection), here in its debug file
 )
 # The kernel modules the guest loads, in any order (dependencies are added from modules.dep).
 # can-bcm, can-gw and can-isotp are kept so later tests can load them with run-in-vm.sh --modules.

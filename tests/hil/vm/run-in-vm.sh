@@ -437,11 +437,14 @@ while IFS= read -r line || [ -n "$line" ]; do
       printf '%s_s %s%s\n' "${word//-/_}" "${at[$word]}" "${guest_up:+ guest_uptime_s=$guest_up}" \
         >>"$out/timing.txt"
       case "$word" in
-        module-failed|setup-failed|results-failed) fail_kind=$word; fail_msg=${marker#"$word"} ;;
+        module-failed|setup-failed|results-failed) fail_kind=$word; fail_msg=${marker#"$word"} ;;&
         vcan0-up) vcan_via=${marker#*via=} ;;
         script-end)
-          script_rc=$(sed -n 's/.*rc=\([0-9]*\).*/\1/p' <<<"$marker")
-          # The guest powers off next; should it hang, do not wait for the whole timeout.
+          script_rc=$(sed -n 's/.*rc=\([0-9]*\).*/\1/p' <<<"$marker") ;;
+        results-copied|results-failed)
+          # The guest powers off next; should it hang, do not wait for the whole timeout. (Not from
+          # script-end: copying large results, e.g. the soak's 220 MB of logs, takes a while; a copy
+          # that hangs ends at --timeout.)
           ( exec </dev/null >/dev/null 2>&1; sleep 20; kill -TERM "$qpid" ) &
           grace_pid=$! ;;
       esac ;;

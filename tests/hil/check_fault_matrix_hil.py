@@ -1,0 +1,122 @@
+#!/usr/bin/python3
+"""Checks the runs of fault_matrix_hil.sh: each fault's reaction (docs/safety.md, "Fault matrix"),
+and that the counters and both candump logs account for every frame. Prints the figures; exit 1
+on a failed check.
+  check_fault_matrix_hil.py --out DIR CASE..."""
+import argparse
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from check_paper_hil import first_time, log_counts, sent_before  # noqa: E402
+
+COMMAND_ID, FEEDBACK_ID = 0x100, 0x101
+
+# case: (controller state, trip reason or None)
+EXPECTED = {
+    "drop1": ("COMPLETED", None),
+    "drop5": ("COMPLETED", None),
+    "drop20": ("COMPLETED", None),
+    "crc": ("COMPLETED", None),
+    "jump": ("COMPLETED", None),
+    "duplicate": ("COMPLETED", None),
+    "frozen": ("TRIPPED", "stale_feedback"),
+    "restart": ("TRIPPED", "stale_feedback"),
+    "nan_force": ("TRIPPED", "node_fault"),
+    "range_force": ("TRIPPED", "force_limit"),
+    "bus_off": ("TRIPPED", "bus_off"),
+}
+DROP_RATES = {"drop1": 0.01, "drop5": 0.05, "drop20": 0.20}
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--out", required=True)
+    p.add_argument("cases", nargs="+")
+    a = p.parse_args()
+    failures = []
+
+    for case in a.cases:
+        def check(ok, what):
+            print(f"  {'ok  ' if ok else 'FAIL'} {what}")
+            if not ok:
+                failures.append(f"{case}: {what}")
+
+        print(f"{case}:")
+        try:
+            with open(f"{a.out}/{case}.controller.json") as f:
+                ctl = json.load(f)
+            with open(f"{a.out}/{case}.actuator.json") as f:
+                act = json.load(f)
+        except (OSError, ValueError) as e:
+            check(False, f"summaries readable ({e})")
+            continue
+        state, reason = EXPECTED[case]
+        fb = ctl["feedback"]
+        print(f"  controller {ctl['state']} {ctl.get('trip_reason')} after {ctl.get('run_time_s', '?')} s; "
+              f"feedback frames {fb['frames']}, lost {fb['lost_frames']}, repeated {fb['repeated']}, bad CRC {fb['bad_crc']}; "
+              f"node sent {act['feedback_sent']}, dropped {act['feedback_dropped']}, corrupted {act['feedback_corrupted']}, "
+              f"duplicated {act.get('feedback_duplicated')}, silenced {act['feedback_silenced']}")
+        check(ctl["state"] == state and ctl.get("trip_reason") == reason,
+              f"reaction {state}{'(' + reason + ')' if reason else ''}")
+
+        # Counters: every feedback frame the node meant to send is a frame the controller
+        # received, or a gap its sequence check counted; the last answer may be in flight.
+        meant = act["feedback_sent"] + act["feedback_dropped"] + act["feedback_silenced"]
+        seen = fb["frames"] - fb["repeated"] + fb["lost_frames"]
+        if case == "drop1" or case == "drop5" or case == "drop20":
+            rate = act["feedback_dropped"] / max(act["commands"], 1)
+            check(abs(rate - DROP_RATES[case]) < 0.3 * DROP_RATES[case], f"drop rate {rate:.4f}")
+            check(0 <= meant - seen <= 1, f"lost {fb['lost_frames']} = dropped {act['feedback_dropped']} (meant {meant}, seen {seen})")
+        elif case == "crc":
+            check(0 <= act["feedback_corrupted"] - fb["bad_crc"] <= 1, "every corrupted frame failed the CRC check")
+            check(0 <= meant - seen <= 1, f"lost {fb['lost_frames']} = corrupted (meant {meant}, seen {seen})")
+        elif case == "jump":
+            check(fb["lost_frames"] == 4, "the jump by 5 reads as one gap of 4 frames")
+            check(0 <= act["feedback_sent"] - fb["frames"] <= 1, "every frame arrived and was used")
+        elif case == "duplicate":
+            dup = act["feedback_duplicated"]
+            check(dup > 0 and 0 <= dup - fb["repeated"] <= 1, f"every copy ({dup}) is a repeated counter")
+            check(fb["repeated_ignored"] == fb["repeated"], "and was not used")
+            check(fb["lost_frames"] == 0, "nothing lost")
+        elif case == "frozen":
+            check(fb["repeated_ignored"] >= 8, f"{fb['repeated_ignored']} frames with a frozen counter ignored")
+        elif case == "restart":
+            check(act["restarts"] == 1, "the node restarted once")
+            check(act["ignored_while_restarting"] > 0, f"{act['ignored_while_restarting']} commands came while it rebooted")
+        elif case == "nan_force":
+            check(act["sensor_faults"] > 0 and fb["node_fault_frames"] > 0,
+                  f"the node flagged {act['sensor_faults']} sensor faults, the controller saw {fb['node_fault_frames']}")
+        elif case == "range_force":
+            check(act["feedback_clipped"] > 0 and fb["range_edge_frames"] > 0,
+                  f"the node clipped {act['feedback_clipped']} frames, the controller saw {fb['range_edge_frames']} at the edge")
+        elif case == "bus_off":
+            # vcan delivers every frame whatever the ports believe, so here the node gets the
+            # TRIPPED commands at once (on a real bus it would first time out: FaultMatrix).
+            check(ctl["bus"]["bus_off_events"] == 1 and fb["bus_off_ticks"] > 0,
+                  f"one bus-off event, {fb['bus_off_ticks']} ticks bus-off")
+            check(act["can"]["bus_off_events"] == 1 and act["node_state"] == 3,
+                  "the node saw the bus-off too, kept running, and holds after the TRIPPED commands")
+
+        # The logs: every frame one program sent, the other received (but for one in flight at the end).
+        # The controller starts sending (IDLE commands) while the node may still be opening its
+        # socket: the commands before the node's first reception are counted as "before it listened".
+        c, cbad = log_counts(f"{a.out}/{case}.controller.log")
+        n, nbad = log_counts(f"{a.out}/{case}.actuator.log")
+        check(cbad == 0 and nbad == 0, "both logs parse as candump -L")
+        early = sent_before(f"{a.out}/{case}.controller.log", COMMAND_ID, first_time(f"{a.out}/{case}.actuator.log", COMMAND_ID, "R"))
+        for frame_id, sender, receiver, before in ((COMMAND_ID, c, n, early), (FEEDBACK_ID, n, c, 0)):
+            sent, got = sender.get(("T", frame_id), 0), receiver.get(("R", frame_id), 0)
+            check(sent > 0 and 0 <= sent - before - got <= 1,
+                  f"0x{frame_id:03X}: {sent} sent, {got} received" + (f", {before} before the node listened" if before else ""))
+        check(sent == act["feedback_sent"] + (act.get("feedback_duplicated") or 0), "the node's log has every feedback frame it counted")
+        check(ctl["log"]["dropped"] == 0 and act["log"]["dropped"] == 0 and ctl["log"]["failed"] == 0 and act["log"]["failed"] == 0,
+              "no log record lost")
+
+    print("FAILED: " + "; ".join(failures) if failures else f"all {len(a.cases)} fault cases as documented")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

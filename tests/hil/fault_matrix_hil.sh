@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# The fault matrix of docs/safety.md over a real bus: rths-controller and rths-actuator over vcan0
+# inside the qemu VM, one run per fault, all in one boot. The paper's 2-DOF model at 1/2048 s,
+# El Centro 0.5 g, 2 ms delay, 2.5 s runs, interlock off (the faults, not tau_cr, are under test).
+# tests/hil/check_fault_matrix_hil.py checks each run's reaction and that both candump logs and
+# the counters account for every frame.
+#   fault_matrix_hil.sh --bin BUILD_DIR --work DIR
+# The bus-off case injects controller error frames onto vcan0 with cansend (CAN_ERR_BUSOFF, then
+# CAN_ERR_RESTARTED 50 ms later), as a CAN driver reports them: vcan itself has no error states.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+bin="" work=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --bin) bin="$2"; shift 2 ;;
+    --work) work="$2"; shift 2 ;;
+    *) echo "fault_matrix_hil.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+[ -n "$bin" ] && [ -n "$work" ] || { echo "usage: fault_matrix_hil.sh --bin BUILD --work DIR" >&2; exit 2; }
+rm -rf "$work"; mkdir -p "$work"
+model="$root/examples/paper_2dof.toml"
+record="$root/../shared/data/ground_motions/elcentro_1940_ns_chopra.csv"
+
+# name|rths-actuator fault options (the reactions are in check_fault_matrix_hil.py)
+cases=(
+  "drop1|--drop-rate 0.01"
+  "drop5|--drop-rate 0.05"
+  "drop20|--drop-rate 0.20"
+  "crc|--corrupt-rate 0.05"
+  "jump|--counter-jump-at 1.0,5"
+  "duplicate|--duplicate-rate 0.05"
+  "frozen|--counter-frozen-at 1.0"
+  "restart|--restart-at 1.0"
+  "nan_force|--force-nan-at 1.0"
+  "range_force|--force-offset 1.0,100"
+  "bus_off|"
+)
+
+{
+  echo 'set -e'
+  echo 'cd "$TMPDIR"'
+  for c in "${cases[@]}"; do
+    name="${c%%|*}" faults="${c#*|}"
+    cat <<GUEST
+rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
+  --delay-s 0.002 --dt 0.00048828125 --force-lsb-n 0.002 --displacement-lsb-m 0.000002 $faults \
+  --log \$RTHS_HIL_OUT/$name.actuator.log --json \$RTHS_HIL_OUT/$name.actuator.json --idle-exit-s 0.3 --max-run-s 30 \
+  > \$RTHS_HIL_OUT/$name.actuator.out 2>&1 &
+apid=\$!
+GUEST
+    if [ "$name" = bus_off ]; then
+      # About 1 s into the run (the controller waits for the node first): bus-off, then restarted.
+      echo '( sleep 1.2; cansend vcan0 20000040#0000000000000000; sleep 0.05; cansend vcan0 20000100#0000000000000000 ) &'
+    fi
+    cat <<GUEST
+set +e
+rths-controller \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
+  --dt 0.00048828125 --duration-s 2.5 --force-lsb-n 0.002 --displacement-lsb-m 0.000002 --interlock off \
+  --log \$RTHS_HIL_OUT/$name.controller.log --json \$RTHS_HIL_OUT/$name.controller.json > \$RTHS_HIL_OUT/$name.controller.out 2>&1
+echo \$? > \$RTHS_HIL_OUT/$name.controller.rc
+wait \$apid
+echo \$? > \$RTHS_HIL_OUT/$name.actuator.rc
+wait
+set -e
+GUEST
+  done
+  echo 'exit 0'
+} > "$work/guest.sh"
+
+bash "$here/vm/run-in-vm.sh" --timeout 900 --mem 1024 --out "$work/vm" --script "$work/guest.sh" --files \
+  "$bin/host_sim/rths-controller" "$bin/host_sim/rths-actuator" "$model" "$(command -v cansend)" \
+  "$record=/hil/bin/elcentro.csv"
+names=()
+for c in "${cases[@]}"; do names+=("${c%%|*}"); done
+/usr/bin/python3 "$here/check_fault_matrix_hil.py" --out "$work/vm/files" "${names[@]}" | tee "$work/result.txt"
+exit "${PIPESTATUS[0]}"
