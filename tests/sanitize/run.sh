@@ -18,4 +18,8 @@ export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
 # RigEmulation is left out: it runs the rig-mode emulation of the other groups (PaperEmulation,
 # ActuatorNode, the CLI groups) over long delay sweeps, and takes over 10 minutes at -O0 under ASan.
-ctest --test-dir "$bin" -L unit -E '^unit\.RigEmulation$' --output-on-failure
+# Under TSan FaultMatrix is left out too: it is single-threaded (the loop of ActuatorNode, which
+# TSan does run, under 16 faults), so TSan has nothing to find there (it takes 134 s under ASan).
+exclude='^unit\.RigEmulation$'
+[ "$kind" = thread ] && exclude='^unit\.(RigEmulation|FaultMatrix)$'
+ctest --test-dir "$bin" -L unit -E "$exclude" --output-on-failure
