@@ -238,6 +238,7 @@ int run(int argc, char** argv) {
   j["feedback_silenced"] = c.feedback_silenced;
   j["send_failures"] = c.send_failures;
   j["restarts"] = c.restarts;
+  j["next_feedback_counter"] = node.next_feedback_counter();
   j["ignored_while_restarting"] = c.ignored_while_restarting;
   j["feedback_duplicated"] = c.feedback_duplicated;
   j["feedback_clipped"] = c.feedback_clipped;

@@ -300,7 +300,8 @@ int run_node(const Settings& s) {
                    {"bad_crc", nc.feedback_decode[protocol::DecodeResult::bad_crc]}, {"superseded", nc.superseded_feedback},
                    {"foreign_frames", nc.foreign_frames}, {"send_failures", nc.send_failures},
                    {"repeated_ignored", nc.repeated_ignored}, {"node_fault_frames", nc.node_fault_frames},
-                   {"range_edge_frames", nc.range_edge_frames}, {"bus_off_ticks", nc.bus_off_ticks}};
+                   {"range_edge_frames", nc.range_edge_frames}, {"bus_off_ticks", nc.bus_off_ticks},
+                   {"last_counter", node->feedback_sequence_tracker().previous()}};
   // Bus load, worst case (stuff bits included, IFS not: docs/protocol.md): the per-tick frames at
   // their lengths, every other frame counted as a DLC 6 status frame.
   const double elapsed = static_cast<double>(ts.ticks) * s.dt;  // the port counts the whole process

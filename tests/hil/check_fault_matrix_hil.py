@@ -9,7 +9,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from check_paper_hil import first_time, log_counts, sent_before  # noqa: E402
+from check_paper_hil import first_time, log_counts, sent_before, unrevealed_gap  # noqa: E402
 
 COMMAND_ID, FEEDBACK_ID = 0x100, 0x101
 
@@ -65,13 +65,16 @@ def main():
         # received, or a gap its sequence check counted; the last answer may be in flight.
         meant = act["feedback_sent"] + act["feedback_dropped"] + act["feedback_silenced"]
         seen = fb["frames"] - fb["repeated"] + fb["lost_frames"]
+        end_gap = unrevealed_gap(act, fb)
         if case == "drop1" or case == "drop5" or case == "drop20":
             rate = act["feedback_dropped"] / max(act["commands"], 1)
             check(abs(rate - DROP_RATES[case]) < 0.3 * DROP_RATES[case], f"drop rate {rate:.4f}")
-            check(0 <= meant - seen <= 1, f"lost {fb['lost_frames']} = dropped {act['feedback_dropped']} (meant {meant}, seen {seen})")
+            check(meant - seen == end_gap,
+                  f"lost {fb['lost_frames']} + {end_gap} after the last frame received = dropped {act['feedback_dropped']} (meant {meant}, seen {seen})")
         elif case == "crc":
             check(0 <= act["feedback_corrupted"] - fb["bad_crc"] <= 1, "every corrupted frame failed the CRC check")
-            check(0 <= meant - seen <= 1, f"lost {fb['lost_frames']} = corrupted (meant {meant}, seen {seen})")
+            check(meant - seen == end_gap,
+                  f"lost {fb['lost_frames']} + {end_gap} after the last frame received = corrupted (meant {meant}, seen {seen})")
         elif case == "jump":
             check(fb["lost_frames"] == 4, "the jump by 5 reads as one gap of 4 frames")
             check(0 <= act["feedback_sent"] - fb["frames"] <= 1, "every frame arrived and was used")

@@ -54,6 +54,12 @@ def sent_before(path, frame_id, t):
     return sum(1 for ts in frames(path, frame_id, "T") if ts < t)
 
 
+def unrevealed_gap(act, fb):
+    """Feedback frames the node meant to send after the last one the controller received (dropped,
+    corrupted, or in flight when it stopped): no later frame revealed them to the sequence check."""
+    return (act["next_feedback_counter"] - 1 - fb["last_counter"]) % 16
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", required=True)
@@ -117,13 +123,15 @@ def main():
         meant = act["feedback_sent"] + act["feedback_dropped"] + act["feedback_silenced"]
         seen = fb["frames"] + fb["lost_frames"]
         gap = meant - seen
+        end_gap = unrevealed_gap(act, fb)
         # A 4-bit counter sees a gap of n > 15 frames as n mod 16: the 20 ms silence (about 41
         # frames) hides whole multiples of 16; the last answer may be in flight when the controller stops.
         print(f"node meant {meant} (sent + dropped + silenced {act['feedback_silenced']}); controller saw {seen}: "
-              f"difference {gap} (whole 16-frame wraps of the counter, plus at most 1 in flight)")
+              f"difference {gap} (whole 16-frame wraps of the counter, plus those after the last frame received)")
         print(f"bad CRC: controller counted {fb['bad_crc']}, node corrupted {act['feedback_corrupted']}")
         check(abs(fb["bad_crc"] - act["feedback_corrupted"]) <= 1, "every corrupted frame failed the CRC check")
-        check(gap >= 0 and (gap % 16 in (0, 1)) and gap <= 16 * (act["feedback_silenced"] // 16) + 1,
+        print(f"{end_gap} frames after the last one the controller received")
+        check(gap >= end_gap and (gap - end_gap) % 16 == 0 and gap - end_gap <= 16 * (act["feedback_silenced"] // 16),
               "the sequence numbers account for every feedback frame")
     # The logs: every frame one node sent, the other received (but for one in flight at the end).
     c, cbad = log_counts(f"{a.out}/controller.log")
