@@ -126,7 +126,8 @@ class CommandGenerator {
     nodes[n] = 1.0, values[n++] = next_target_;
     const bool from_switch = switch_s_ > 0.0;  // j0 = 0: the switch point is d_b itself
     if (from_switch) nodes[n] = switch_s_, values[n++] = switch_value_;
-    const int olds = (from_switch ? order_ - 1 : order_) < known_ ? (from_switch ? order_ - 1 : order_) : known_;
+    const int wanted = from_switch ? order_ - 1 : order_;  // older targets for p + 1 points
+    const int olds = wanted < known_ ? wanted : known_;
     for (int i = 0; i < olds; ++i) nodes[n] = -static_cast<double>(i), values[n++] = targets_[static_cast<std::size_t>(i)];
     return lagrange_at(nodes, values, n, s);
   }
