@@ -38,4 +38,6 @@ target_compile_definitions(rths_firmware_freestanding_check PRIVATE EIGEN_NO_MAL
 if(RTHS_BUILD_BENCHMARKS)
   add_executable(rths-bench-tick bench/bench_tick.cpp)
   target_link_libraries(rths-bench-tick PRIVATE rths_firmware rths_warnings)
+  add_executable(rths-bench-multi-rate bench/bench_multi_rate.cpp)
+  target_link_libraries(rths-bench-multi-rate PRIVATE rths_firmware rths_warnings)
 endif()

@@ -93,6 +93,10 @@ add_test(NAME cross.example_limit_is_current
   COMMAND sh -c "'$<TARGET_FILE:rths-analyze>' limit firmware/bare_metal/example_model.toml --margin-s 0.001 --out '${CMAKE_CURRENT_BINARY_DIR}/example_limit.json' --header '${CMAKE_CURRENT_BINARY_DIR}/example_limit.hpp' >/dev/null && diff -u firmware/bare_metal/example_limit.hpp '${CMAKE_CURRENT_BINARY_DIR}/example_limit.hpp'"
   WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
 set_tests_properties(cross.example_limit_is_current PROPERTIES LABELS cross TIMEOUT 120)
+add_test(NAME cross.example_multi_rate_limit_is_current
+  COMMAND sh -c "'$<TARGET_FILE:rths-analyze>' limit firmware/bare_metal/example_model.toml --substeps 10 --target-latency-ticks 4 --margin-s 0.001 --header-symbol kMultiRateLimitArtifact --out '${CMAKE_CURRENT_BINARY_DIR}/example_limit_multi_rate.json' --header '${CMAKE_CURRENT_BINARY_DIR}/example_limit_multi_rate.hpp' >/dev/null && diff -u firmware/bare_metal/example_limit_multi_rate.hpp '${CMAKE_CURRENT_BINARY_DIR}/example_limit_multi_rate.hpp'"
+  WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+set_tests_properties(cross.example_multi_rate_limit_is_current PROPERTIES LABELS cross TIMEOUT 120)
 
 # Everything cross-built for an aarch64 Linux rig computer, its unit tests run under qemu-aarch64
 # (the SocketCan group cannot: qemu-user refuses the CAN socket options), and its programs' answers

@@ -6,6 +6,7 @@
 
 #include "critical_delay.hpp"
 #include "model_file.hpp"
+#include "multi_rate.hpp"
 #include "rths/limit/limit_artifact.hpp"
 
 namespace rths::analysis {
@@ -25,5 +26,12 @@ class LimitBuildError : public std::runtime_error {
 // stable for every delay, or unstable without delay); std::invalid_argument when margin_s is
 // not in [0, tau_cr).
 LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, int pade_order);
+
+// The limit of a multi-rate loop (loop.substeps > 1, or 1 for the lifted single-rate figure):
+// tau_cr of the lifted model (multi_rate.hpp), method multi_rate_lifted, dt_s = loop.tick_s and
+// the loop's rates, so that only a controller running that loop arms with it. critical_mode is
+// the frame's mode whose natural frequency is nearest omega_cr (0 if none is within 25 %).
+// Throws as build_limit, and std::invalid_argument for a bad loop.
+LimitBuild build_multi_rate_limit(const FrameModel& model, const MultiRateLoop& loop, double margin_s);
 
 }  // namespace rths::analysis

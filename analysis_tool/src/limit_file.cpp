@@ -24,6 +24,7 @@ using nlohmann::json;
 
 constexpr const char* kPadeName = "discrete-pade";
 constexpr const char* kExactName = "discrete-exact";
+constexpr const char* kMultiRateName = "multi-rate-lifted";
 
 std::string hex(const crypto::Sha256Digest& digest) {
   char text[65];
@@ -130,8 +131,11 @@ limit::LimitArtifact read_artifact(const json& j, std::string context) {
     a.method = limit::Method::discrete_pade;
   } else if (method == kExactName) {
     a.method = limit::Method::discrete_exact;
+  } else if (method == kMultiRateName) {
+    a.method = limit::Method::multi_rate_lifted;
   } else {
-    r.fail_key("method", std::string("must be \"") + kPadeName + "\" or \"" + kExactName + "\"");
+    r.fail_key("method", std::string("must be \"") + kPadeName + "\", \"" + kExactName + "\" or \"" +
+                             kMultiRateName + "\"");
   }
 
   // null means "no Pade order" (discrete-exact). Whether it fits the method is a value check
@@ -146,6 +150,15 @@ limit::LimitArtifact read_artifact(const json& j, std::string context) {
   a.margin_s = r.number("margin_s");
   a.dt_s = r.number("dt_s");
   a.lambda = r.number("lambda");
+  if (a.format_version == 1) {
+    // Version 1 had no rate fields: read it as single rate, so that the firmware's refusal
+    // names the format version rather than a missing key.
+    a.substeps = 1;
+  } else {
+    a.substeps = r.unsigned_integer<std::uint16_t>("substeps");
+    a.command_order = r.unsigned_integer<std::uint8_t>("command_order");
+    a.target_latency_ticks = r.unsigned_integer<std::uint8_t>("target_latency_ticks");
+  }
   a.model_sha256 = r.digest("model_sha256");
   a.integrity_sha256 = r.digest("integrity_sha256");
   return a;
@@ -192,6 +205,8 @@ std::string method_literal(limit::Method m) {
       return "rths::limit::Method::discrete_pade";
     case limit::Method::discrete_exact:
       return "rths::limit::Method::discrete_exact";
+    case limit::Method::multi_rate_lifted:
+      return "rths::limit::Method::multi_rate_lifted";
   }
   // Keep an unknown byte as it is: the header must reproduce the artifact, and
   // check_for_arming will refuse it.
@@ -226,7 +241,8 @@ nlohmann::json limit_to_json(const limit::LimitArtifact& a, const nlohmann::json
       j["pade_order"] = a.pade_order;
       break;
     case limit::Method::discrete_exact:
-      j["method"] = kExactName;
+    case limit::Method::multi_rate_lifted:
+      j["method"] = a.method == limit::Method::discrete_exact ? kExactName : kMultiRateName;
       // A non-zero order would be lost as null; write it so the integrity digest still fails
       // or passes exactly as it does for the binary artifact.
       j["pade_order"] = a.pade_order == 0 ? json(nullptr) : json(a.pade_order);
@@ -244,6 +260,9 @@ nlohmann::json limit_to_json(const limit::LimitArtifact& a, const nlohmann::json
   j["trip_threshold_s"] = a.trip_threshold_s();
   j["dt_s"] = a.dt_s;
   j["lambda"] = a.lambda;
+  j["substeps"] = a.substeps;
+  j["command_order"] = a.command_order;
+  j["target_latency_ticks"] = a.target_latency_ticks;
   j["model_sha256"] = hex(a.model_sha256);
   j["integrity_sha256"] = hex(a.integrity_sha256);
   j["provenance"] = provenance;
@@ -276,7 +295,13 @@ limit::LimitArtifact parse_limit_text(std::string_view text, const std::string& 
   return read_artifact(j, context);
 }
 
-std::string limit_to_header(const limit::LimitArtifact& a, std::string_view model_source) {
+std::string limit_to_header(const limit::LimitArtifact& a, std::string_view model_source, std::string_view symbol) {
+  const auto ident_char = [](char c, bool first) {
+    return c == '_' || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (!first && c >= '0' && c <= '9');
+  };
+  bool ident = !symbol.empty();
+  for (std::size_t i = 0; i < symbol.size(); ++i) ident = ident && ident_char(symbol[i], i == 0);
+  if (!ident) throw std::invalid_argument("header symbol '" + std::string(symbol) + "' is not a C++ identifier");
   struct Field {
     const char* name;
     double value;
@@ -298,7 +323,7 @@ std::string limit_to_header(const limit::LimitArtifact& a, std::string_view mode
       << "#pragma once\n\n"
       << "#include \"rths/limit/limit_artifact.hpp\"\n\n"
       << "namespace rths::generated {\n\n"
-      << "inline constexpr rths::limit::LimitArtifact kLimitArtifact = {\n"
+      << "inline constexpr rths::limit::LimitArtifact " << symbol << " = {\n"
       << "    .format_version = " << a.format_version << "u,\n"
       << "    .tool_version = {{";
   for (std::size_t i = 0; i < a.tool_version.size(); ++i) {
@@ -313,6 +338,9 @@ std::string limit_to_header(const limit::LimitArtifact& a, std::string_view mode
     out << "    ." << f.name << " = " << hex_float(f.value) << ",  // " << decimal(f.value)
         << "\n";
   }
+  out << "    .substeps = " << a.substeps << ",\n"
+      << "    .command_order = " << static_cast<unsigned>(a.command_order) << ",\n"
+      << "    .target_latency_ticks = " << static_cast<unsigned>(a.target_latency_ticks) << ",\n";
   out << "    .model_sha256 = " << byte_list(a.model_sha256) << ",\n"
       << "    .integrity_sha256 = " << byte_list(a.integrity_sha256) << ",\n"
       << "};\n\n"

@@ -51,7 +51,10 @@ limit::LimitArtifact parse_limit_text(std::string_view text, const std::string& 
 // Doubles are written as hex-float literals (exact bits) with a decimal comment; digests as
 // byte lists. model_source (e.g. the model file path) goes into the leading comment; it is
 // sanitised so it cannot end the comment. Throws std::invalid_argument on a non-finite double.
-std::string limit_to_header(const limit::LimitArtifact& artifact, std::string_view model_source);
+// symbol: the constant's name in rths::generated (a C++ identifier; std::invalid_argument if not),
+// so that one program can hold two artifacts (the bare-metal example: single and multi-rate).
+std::string limit_to_header(const limit::LimitArtifact& artifact, std::string_view model_source,
+                            std::string_view symbol = "kLimitArtifact");
 
 // Replaces path with content so that readers see either the old file or the complete new one:
 // writes a temporary file in the same directory, flushes it to disk, then renames it over

@@ -21,6 +21,7 @@
 #include "model_file.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
+#include "rate_options.hpp"
 #include "rths/version.hpp"
 #include "sweep.hpp"
 
@@ -39,6 +40,75 @@ struct WriteFailed : std::runtime_error {
 struct NoAnswer : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// The multi-rate loop of the command line: tick --dt, rates from the rate options.
+MultiRateLoop multi_rate_loop(const FrameModel& m, double tick_s, const RateOptions& rates) {
+  if (const std::string e = check_rate_options(rates); !e.empty()) throw BadInput(e);
+  MultiRateLoop loop;
+  loop.substeps = rates.substeps;
+  loop.command_order = rates.command_order;
+  loop.target_latency_ticks = rates.target_latency_ticks;
+  loop.tick_s = tick_s;
+  loop.lambda = m.integration.lambda;
+  return loop;
+}
+
+nlohmann::json multi_rate_to_json(const MultiRateLoop& loop, const MultiRateCriticalDelay& r) {
+  return {{"substeps", loop.substeps},
+          {"command_order", loop.substeps > 1 ? nlohmann::json(loop.command_order) : nlohmann::json(nullptr)},
+          {"target_latency_ticks", loop.target_latency_ticks},
+          {"tick_s", loop.tick_s},
+          {"integration_step_s", loop.tick_s * loop.substeps},
+          {"unstable_without_delay", r.unstable_without_delay},
+          {"found", r.found},
+          {"tau_cr_s", r.found ? nlohmann::json(r.tau_cr_s) : nlohmann::json(nullptr)},
+          {"omega_cr_rad_s", r.found ? nlohmann::json(r.omega_cr_rad_s) : nlohmann::json(nullptr)},
+          {"spectral_radius_at_zero_delay", r.rho_at_zero},
+          {"lifted_states", r.lifted_states}};
+}
+
+// The multi-rate loop's tau_cr beside the single-rate loops at the tick and at the integration
+// step (the same lifted model with N = 1): what the split costs.
+int multi_rate_report(const FrameModel& m, const MultiRateLoop& loop, bool json) {
+  MultiRateLoop at_tick = loop, at_step = loop;
+  at_tick.substeps = at_step.substeps = 1;
+  at_tick.target_latency_ticks = at_step.target_latency_ticks = 0;
+  at_step.tick_s = loop.tick_s * loop.substeps;
+  struct Row {
+    std::string name;
+    MultiRateLoop loop;
+    MultiRateCriticalDelay r;
+  };
+  char name[160];
+  std::snprintf(name, sizeof name, "multi-rate: dt %.6g s x %d, order %d, latency %d", loop.tick_s, loop.substeps,
+                loop.command_order, loop.target_latency_ticks);
+  std::vector<Row> rows{{name, loop, multi_rate_critical_delay(m.stories, loop)}};
+  std::snprintf(name, sizeof name, "single rate at the tick %.6g s", loop.tick_s);
+  rows.push_back({name, at_tick, multi_rate_critical_delay(m.stories, at_tick)});
+  if (loop.substeps > 1) {
+    std::snprintf(name, sizeof name, "single rate at the step %.6g s", at_step.tick_s);
+    rows.push_back({name, at_step, multi_rate_critical_delay(m.stories, at_step)});
+  }
+  if (json) {
+    nlohmann::json doc;
+    doc["model"] = model_to_json(m);
+    doc["method"] = "multi-rate-lifted";
+    doc["results"] = nlohmann::json::array();
+    for (const Row& row : rows) doc["results"].push_back(multi_rate_to_json(row.loop, row.r));
+    std::cout << doc.dump(2) << "\n";
+    return kOk;
+  }
+  std::printf("%s: critical delay of the multi-rate loop (lifted model, docs/theory.md section 8)\n", m.name.c_str());
+  std::printf("%-56s %12s %16s %10s\n", "loop", "tau_cr [ms]", "omega_cr [rad/s]", "rho(0)");
+  for (const Row& row : rows) {
+    if (row.r.found)
+      std::printf("%-56s %12.4f %16.3f %10.6f\n", row.name.c_str(), row.r.tau_cr_s * 1e3, row.r.omega_cr_rad_s, row.r.rho_at_zero);
+    else
+      std::printf("%-56s %12s %16s %10.6f\n", row.name.c_str(), row.r.unstable_without_delay ? "0 (unstable)" : "none", "-",
+                  row.r.rho_at_zero);
+  }
+  return kOk;
+}
 
 double effective_dt(const FrameModel& m, const std::optional<double>& dt) {
   if (!dt) return m.integration.dt_s;
@@ -90,17 +160,22 @@ int run(int argc, char** argv) {
   cd->add_option("--method", method, "continuous-pade | discrete-pade | continuous-exact | discrete-exact (default: all)");
   cd->add_option("--pade-order", pade_order, "Order of the Pade approximation, 1..6")->capture_default_str();
   cd->add_flag("--json", json, "Write a JSON document instead of the table");
+  RateOptions rates;
+  add_rate_options(*cd, rates);
 
   // limit
   double margin = 0.0;
-  std::string limit_out, header_out;
+  std::string limit_out, header_out, header_symbol = "kLimitArtifact";
   auto* lim = app.add_subcommand("limit", "Write the limit artifact (JSON + C++ header) that the firmware enforces");
   lim->add_option("model", model_path, "Model file (TOML)")->required();
   lim->add_option("--margin-s", margin, "Safety margin [s]: the firmware trips at tau_cr - margin")->required();
   lim->add_option("--out", limit_out, "Limit artifact file (JSON)")->required();
   lim->add_option("--header", header_out, "Generated C++ header (default: --out with extension .hpp)");
+  lim->add_option("--header-symbol", header_symbol, "Name of the constant in the header (rths::generated::NAME)")
+      ->capture_default_str();
   lim->add_option("--dt", dt, "Controller time step [s] (default: the model's dt_s)");
   lim->add_option("--pade-order", pade_order, "Pade order of the discrete-pade method, 1..6")->capture_default_str();
+  add_rate_options(*lim, rates);
 
   // locus
   std::string out_dir;
@@ -156,6 +231,10 @@ int run(int argc, char** argv) {
 
   if (*cd) {
     const FrameModel m = load_model_file(model_path);
+    if (cd->count("--substeps") > 0 || cd->count("--command-order") > 0 || cd->count("--target-latency-ticks") > 0) {
+      if (method) throw BadInput("--method and the multi-rate options exclude each other (the multi-rate loop has one method)");
+      return multi_rate_report(m, multi_rate_loop(m, effective_dt(m, dt), rates), json);
+    }
     const auto methods = select_methods(method, pade_order, effective_dt(m, dt));
     const auto results = run_methods(m, methods);
     if (json) std::cout << critical_delay_document(m, results).dump(2) << "\n";
@@ -167,7 +246,9 @@ int run(int argc, char** argv) {
     if (!std::isfinite(margin)) throw BadInput("--margin-s must be finite");
     LimitBuild b;
     try {
-      b = build_limit(m, effective_dt(m, dt), margin, pade_order);
+      if (const std::string e = check_rate_options(rates); !e.empty()) throw BadInput(e);
+      b = rates.substeps > 1 ? build_multi_rate_limit(m, multi_rate_loop(m, effective_dt(m, dt), rates), margin)
+                             : build_limit(m, effective_dt(m, dt), margin, pade_order);
     } catch (const LimitBuildError& e) {
       throw NoAnswer(e.what());
     }
@@ -175,7 +256,7 @@ int run(int argc, char** argv) {
     if (std::filesystem::path(header_out).lexically_normal() == std::filesystem::path(limit_out).lexically_normal())
       throw BadInput("--header and --out name the same file (" + limit_out + "); give the JSON another extension or --header");
     const std::string json_text = limit_to_json(b.artifact, b.provenance).dump(2) + "\n";
-    const std::string header_text = limit_to_header(b.artifact, m.source);
+    const std::string header_text = limit_to_header(b.artifact, m.source, header_symbol);
     try {
       for (const std::string& p : {limit_out, header_out}) {
         const auto parent = std::filesystem::path(p).parent_path();
@@ -189,9 +270,16 @@ int run(int argc, char** argv) {
       throw WriteFailed(e.what());
     }
     const auto& a = b.artifact;
-    std::printf("limit: tau_cr = %.4f ms (%s at dt = %.6g s), trip at %.4f ms (margin %.4f ms), mode %d\n",
-                a.tau_cr_s * 1e3, a.method == rths::limit::Method::discrete_pade ? "discrete-pade" : "discrete-exact",
-                a.dt_s, a.trip_threshold_s() * 1e3, a.margin_s * 1e3, a.critical_mode);
+    const char* method_name = a.method == rths::limit::Method::discrete_pade    ? "discrete-pade"
+                              : a.method == rths::limit::Method::discrete_exact ? "discrete-exact"
+                                                                                : "multi-rate-lifted";
+    const std::string rate = a.substeps > 1 ? " x " + std::to_string(a.substeps) + " substeps, order " +
+                                                  std::to_string(a.command_order) + ", latency " +
+                                                  std::to_string(a.target_latency_ticks)
+                                            : "";
+    std::printf("limit: tau_cr = %.4f ms (%s at dt = %.6g s%s), trip at %.4f ms (margin %.4f ms), mode %d\n",
+                a.tau_cr_s * 1e3, method_name, a.dt_s, rate.c_str(), a.trip_threshold_s() * 1e3, a.margin_s * 1e3,
+                a.critical_mode);
     std::printf("wrote %s and %s\n", limit_out.c_str(), header_out.c_str());
     return kOk;
   }

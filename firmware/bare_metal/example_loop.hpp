@@ -9,7 +9,10 @@
 //     frame in the receive FIFO);
 //   - the ground motion is the recorded El Centro N-S accelerogram (generated el_centro_record.hpp)
 //     scaled to 0.5 g, preloaded in a GroundMotionBuffer.
-// It arms with the limit artifact compiled in (example_limit.hpp), prints one line every 32 ticks:
+// It runs the test twice: the single-rate loop, armed with the limit artifact compiled in
+// (example_limit.hpp), then the multi-rate loop (integration every 10 ticks, spread over 5 of them,
+// commands from the order-3 predictor-corrector; issue 7), armed with its own artifact
+// (example_limit_multi_rate.hpp). Each prints one line every 32 ticks:
 // "tick x1_nm command_nm force_mN" (integers), then a summary.
 // No heap: every object lives in static storage or on the stack, sized at compile time.
 
@@ -18,6 +21,7 @@
 
 #include "el_centro_record.hpp"
 #include "example_limit.hpp"
+#include "example_limit_multi_rate.hpp"
 #include "register_can.hpp"
 #include "rths/control/controller_node.hpp"
 #include "rths/control/ground_source.hpp"
@@ -142,9 +146,19 @@ struct ExampleStorage {
   control::ControllerNode<1, 1, Scalar> node{port, bench_protocol(), kDt};
 };
 
+// The loop a run uses and the limit made for it.
+struct ExampleLoop {
+  int substeps;
+  int target_latency_ticks;
+  const limit::LimitArtifact* limit;
+};
+inline constexpr ExampleLoop kSingleRate{1, 0, &generated::kLimitArtifact};
+inline constexpr ExampleLoop kMultiRate{10, 4, &generated::kMultiRateLimitArtifact};
+
 // Runs the test; emit(line) is called for every output line. Returns 0 when the run completed.
+// One storage per run (the node's sequence counters and the rig start fresh).
 template <typename Scalar, typename Emit>
-int run_example(ExampleStorage<Scalar>& s, Emit emit) {
+int run_example(ExampleStorage<Scalar>& s, Emit emit, const ExampleLoop& loop) {
   // The record scaled to 0.5 g (m/s^2), in place.
   double pga = 0.0;
   for (int i = 0; i < kElCentroSamples; ++i) pga = std::fabs(kElCentroAccelG[i]) > pga ? std::fabs(kElCentroAccelG[i]) : pga;
@@ -163,11 +177,15 @@ int run_example(ExampleStorage<Scalar>& s, Emit emit) {
   // The tau_cr interlock on, with the artifact compiled in: arming checks its integrity, the model
   // hash (SHA-256 of the stories, computed here on the board), dt and lambda.
   control::ControllerConfig cc;
+  cc.substeps = loop.substeps;
+  cc.target_latency_ticks = loop.target_latency_ticks;
+  w.text("loop: substeps "), w.integer(loop.substeps), w.text(" target_latency_ticks "), w.integer(loop.target_latency_ticks);
+  emit(w.line());
   if (node.controller().configure(stories, 2, kDt, 4.0, cc) != control::ConfigureStatus::ok) {
     emit("error: the controller refused the model");
     return 2;
   }
-  const control::ArmStatus armed = node.controller().arm(&generated::kLimitArtifact);
+  const control::ArmStatus armed = node.controller().arm(loop.limit);
   if (armed != control::ArmStatus::ok) {
     w.text("error: refused to arm: "), w.text(control::describe(armed)), w.text(": "),
         w.text(limit::describe(node.controller().last_arm_check()));

@@ -4,8 +4,12 @@
 
 #include "example_loop.hpp"
 
-static rths::bare_metal::ExampleStorage<double> g_storage;
+static rths::bare_metal::ExampleStorage<double> g_single_rate, g_multi_rate;
 
 int main() {
-  return rths::bare_metal::run_example<double>(g_storage, [](const char* line) { std::printf("%s\n", line); });
+  using namespace rths::bare_metal;
+  const auto emit = [](const char* line) { std::printf("%s\n", line); };
+  const int single = run_example<double>(g_single_rate, emit, kSingleRate);
+  const int multi = run_example<double>(g_multi_rate, emit, kMultiRate);
+  return single != 0 ? single : multi;
 }

@@ -34,8 +34,13 @@ using ControllerScalar = rths::fixed::Q31_32;
 #else
 using ControllerScalar = float;
 #endif
-rths::bare_metal::ExampleStorage<ControllerScalar> g_storage;
+rths::bare_metal::ExampleStorage<ControllerScalar> g_single_rate, g_multi_rate;
 
 }  // namespace
 
-extern "C" int app_main() { exit_with(rths::bare_metal::run_example<ControllerScalar>(g_storage, write_line)); }
+extern "C" int app_main() {
+  using namespace rths::bare_metal;
+  const int single = run_example<ControllerScalar>(g_single_rate, write_line, kSingleRate);
+  const int multi = run_example<ControllerScalar>(g_multi_rate, write_line, kMultiRate);
+  exit_with(single != 0 ? single : multi);
+}

@@ -10,31 +10,18 @@
 #include <array>
 
 #include "rths/control/controller.hpp"
+#include "uniform_frame.hpp"
 #include "rths/fixed/q_format_eigen.hpp"
 
 namespace {
 
 using namespace rths;
 
-// N numerical stories under one physical story: a uniform frame, fixed size like the firmware's.
-template <int N>
-std::array<model::Story, N + 1> uniform() {
-  std::array<model::Story, N + 1> s{};
-  const double m = 1000.0, k = m * std::pow(2 * M_PI * 5.0, 2), c = 2 * 0.05 * std::sqrt(k * m);
-  for (int i = 0; i < N; ++i) s[static_cast<std::size_t>(i)] = {m, k, c, model::Substructure::numerical, model::Substructure::numerical};
-  s[N] = {m, k, c, model::Substructure::physical, model::Substructure::physical};
-  return s;
-}
-
 template <int N, typename Scalar>
 double ns_per_tick(long ticks, const char* name) {
-  const auto stories = uniform<N>();
+  const auto stories = bench::uniform_frame<N>();
   static control::Controller<N, 1, Scalar> ctl;  // static: large histories stay off the stack
-  control::ControllerConfig cfg;
-  cfg.interlock = false;  // no limit needed; the monitors' arithmetic is the same either way
-  cfg.compensation = control::CompensationMode::adaptive;
-  cfg.stroke_limit_m = 10.0;
-  cfg.force_limit_N = 1e12;
+  control::ControllerConfig cfg = bench::bench_config();
   if (ctl.configure(stories.data(), stories.size(), 1.0 / 2048, 4.0, cfg) != control::ConfigureStatus::ok) std::abort();
   if (ctl.arm(nullptr) != control::ArmStatus::ok || !ctl.start()) std::abort();
   control::TickInput<1> in;

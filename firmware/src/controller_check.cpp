@@ -18,19 +18,24 @@ template <typename Scalar>
 Controller<2, 1, Scalar> controller;
 GroundMotionBuffer<64> record;
 
+// substeps > 1: the multi-rate loop, with the step spread over target_latency_ticks + 1 ticks.
 template <typename Scalar>
-double run_for_build_check(const model::Story* stories, std::size_t count) {
+double run_for_build_check(const model::Story* stories, std::size_t count, int substeps) {
   Controller<2, 1, Scalar>& ctl = controller<Scalar>;
   const double samples[4] = {0.0, 0.1, -0.1, 0.0};
   if (!record.load(samples, 4, 0.01)) return -1.0;
   ControllerConfig cfg;
   cfg.interlock = false;
   cfg.compensation = CompensationMode::adaptive;
+  cfg.substeps = substeps;
+  cfg.target_latency_ticks = substeps / 2;
   if (ctl.configure(stories, count, 1.0 / 2048, 4.0, cfg) != ConfigureStatus::ok) return -1.0;
   if (ctl.arm(nullptr) != ArmStatus::ok || !ctl.start()) return -1.0;
   TickInput<1> in;
   in.ground_accel_mps2 = record.at(0.015);
-  return ctl.tick(in).command_m(0);
+  double sum = 0.0;
+  for (int i = 0; i < substeps; ++i) sum += ctl.tick(in).command_m(0);
+  return sum;
 }
 
 hal::LoopbackCan<8> bus;
@@ -51,7 +56,8 @@ double generate_for_build_check(G& g) {
 }
 
 double instantiate_controller_for_build_check(const model::Story* stories, std::size_t count) {
-  return run_for_build_check<float>(stories, count) + run_for_build_check<fixed::Q31_32>(stories, count) +
+  return run_for_build_check<float>(stories, count, 1) + run_for_build_check<fixed::Q31_32>(stories, count, 1) +
+         run_for_build_check<float>(stories, count, 10) + run_for_build_check<fixed::Q31_32>(stories, count, 10) +
          node.tick(0.0, 0.0).command_m(0) + node.tick(preloaded, 0.0).command_m(0) + node.tick(streamed, 0.0).command_m(0) +
          generate_for_build_check(generator) + generate_for_build_check(generator_q);
 }

@@ -25,11 +25,17 @@ bool values_make_sense(const LimitArtifact& a) {
       if (a.pade_order < 1 || a.pade_order > kMaxPadeOrder) return false;
       break;
     case Method::discrete_exact:
+    case Method::multi_rate_lifted:
       if (a.pade_order != 0) return false;
       break;
     default:  // a byte that names no method
       return false;
   }
+  if (a.substeps < 1) return false;
+  if (a.substeps == 1 && (a.command_order != 0 || a.target_latency_ticks != 0)) return false;
+  if (a.substeps > 1 && (a.command_order < 1 || a.command_order > 3 || a.target_latency_ticks >= a.substeps ||
+                         a.method != Method::multi_rate_lifted))
+    return false;
   if (a.story_count == 0) return false;
   // Modes are numbered from 1; 0 names a pole that the delay itself creates (it has no mode).
   if (a.critical_mode > a.story_count) return false;
@@ -42,7 +48,7 @@ bool values_make_sense(const LimitArtifact& a) {
 }  // namespace
 
 crypto::Sha256Digest compute_integrity(const LimitArtifact& a) {
-  static constexpr char kTag[] = "rths-limit-v1";
+  static constexpr char kTag[] = "rths-limit-v2";
   crypto::Sha256 hasher;
   hasher.update(kTag, sizeof kTag - 1);  // without the NUL
   update_le(hasher, a.format_version);
@@ -56,6 +62,9 @@ crypto::Sha256Digest compute_integrity(const LimitArtifact& a) {
   update_double(hasher, a.margin_s);
   update_double(hasher, a.dt_s);
   update_double(hasher, a.lambda);
+  update_le(hasher, a.substeps);
+  update_le(hasher, a.command_order);
+  update_le(hasher, a.target_latency_ticks);
   hasher.update(a.model_sha256.data(), a.model_sha256.size());
   return hasher.finish();
 }
@@ -65,7 +74,7 @@ void seal(LimitArtifact& artifact) { artifact.integrity_sha256 = compute_integri
 const char* describe(ArmCheck result) {
   switch (result) {
     case ArmCheck::ok:
-      return "The limit artifact is valid for this model, time step and lambda.";
+      return "The limit artifact is valid for this model, time step, lambda and loop rates.";
     case ArmCheck::bad_format_version:
       return "The limit artifact has a format version this firmware does not understand.";
     case ArmCheck::integrity_mismatch:
@@ -79,12 +88,15 @@ const char* describe(ArmCheck result) {
       return "The limit artifact was computed for a different controller time step.";
     case ArmCheck::lambda_mismatch:
       return "The limit artifact was computed for a different integration lambda.";
+    case ArmCheck::rate_mismatch:
+      return "The limit artifact was computed for a different multi-rate loop (substeps, command "
+             "order or target latency).";
   }
   return "Unknown arming check result.";
 }
 
 ArmCheck check_for_arming(const LimitArtifact& artifact, const crypto::Sha256Digest& model_hash,
-                          double dt_s, double lambda) {
+                          double dt_s, double lambda, const LoopRates& rates) {
   if (artifact.format_version != kFormatVersion) return ArmCheck::bad_format_version;
   if (compute_integrity(artifact) != artifact.integrity_sha256) {
     return ArmCheck::integrity_mismatch;
@@ -94,6 +106,7 @@ ArmCheck check_for_arming(const LimitArtifact& artifact, const crypto::Sha256Dig
   // Written so that a NaN dt_s fails too. artifact.dt_s > 0 is established above.
   if (!(std::fabs(artifact.dt_s - dt_s) <= 1e-9 * artifact.dt_s)) return ArmCheck::dt_mismatch;
   if (!(artifact.lambda == lambda)) return ArmCheck::lambda_mismatch;
+  if (!(artifact.rates() == rates)) return ArmCheck::rate_mismatch;
   return ArmCheck::ok;
 }
 

@@ -26,6 +26,7 @@
 #include <thread>
 
 #include "compensation_option.hpp"
+#include "rate_options.hpp"
 #include "excitation.hpp"
 #include "limit_file.hpp"
 #include "model_file.hpp"
@@ -231,7 +232,7 @@ int run_node(const Settings& s) {
   tick.start();
   hal::LatenessHistogram latency, lateness;  // both over the run only (not the wait for the node)
   std::uint64_t run_ticks = 0, late_ticks = 0, missed = 0;
-  double last_duration = 0.0;
+  double last_duration = 0.0, peak_residual_s = 0.0;  // the interlock's residual-delay estimate, largest while RUNNING
   std::uint64_t last_send_ns = 0;
   long answered = 0, waited = 0, after = 0;
   bool started = false;
@@ -265,6 +266,7 @@ int run_node(const Settings& s) {
     lateness.record(info.lateness_ns);
     ++run_ticks;
     if (info.missed_periods > 0) ++late_ticks, missed += info.missed_periods;
+    if (out.state == control::State::running) peak_residual_s = std::max(peak_residual_s, ctl.residual_delay_s());
     history.push_back({ctl.time_s(), control::as_double(ctl.substructure().displacement()(0)), out.command_m(0),
                        static_cast<double>(static_cast<int>(out.state)), source.last()});
     if (out.state == control::State::completed || out.state == control::State::tripped) {
@@ -285,11 +287,17 @@ int run_node(const Settings& s) {
   j["version"] = kVersion;
   j["interface"] = s.iface;
   j["dt_s"] = s.dt;
+  j["loop"] = {{"substeps", s.controller.substeps},
+               {"integration_step_s", s.dt * s.controller.substeps},
+               {"command_order", s.controller.substeps > 1 ? nlohmann::json(s.controller.command_order) : nlohmann::json()},
+               {"target_latency_ticks", s.controller.target_latency_ticks},
+               {"late_blocks", ctl.command_generator().late_blocks()}};
   j["state"] = control::to_string(ctl.state());
   j["tripped"] = ctl.state() == control::State::tripped;
   j["trip_reason"] = ctl.state() == control::State::tripped ? nlohmann::json(control::to_string(ctl.trip_reason())) : nlohmann::json();
   j["trip_time_s"] = ctl.state() == control::State::tripped ? nlohmann::json(ctl.trip_time_s()) : nlohmann::json();
   j["trip_threshold_s"] = ctl.trip_threshold_s();
+  j["peak_residual_delay_s"] = peak_residual_s;
   j["ticks"] = run_ticks;
   j["realtime"] = {{"sched_fifo", rt.fifo_applied}, {"priority", rt.priority}, {"mlockall", rt.memory_locked},
                    {"warning", std::string(rt.warning.data())}};
@@ -350,6 +358,7 @@ int run(int argc, char** argv) {
   Settings s;
   std::string model_path, excitation, limit_path, interlock = "on", compensation = "none";
   double scale_g = 0.0, force_lsb = 0.0, disp_lsb = 0.0, comp_delay = 0.0, deadline = -1.0;
+  analysis::RateOptions rates;
   s.iface = "vcan0";
   // A run plan is a TOML file of the same settings, keyed by option name (docs/cli.md):
   //   model = "examples/paper_2dof.toml"   can = "vcan0"   excitation = "elcentro.csv"   scale-g = 0.5
@@ -378,6 +387,7 @@ int run(int argc, char** argv) {
   app.add_option("--deadline-s", deadline,
                  "Tick compute budget [s]: a tick that computes longer trips deadline_overrun (default: the tick; "
                  "0: not monitored, e.g. under valgrind)");
+  analysis::add_rate_options(app, rates);
   app.add_flag("--stream", s.stream,
                "Stream the record to the control thread through a ring (StreamedGroundMotion) from a feeder thread, "
                "resampled to the tick, instead of preloading it (262144 samples at most): a record of any length");
@@ -401,6 +411,8 @@ int run(int argc, char** argv) {
   s.controller.deadline_s = deadline == -1.0 ? s.dt : deadline;
   if (const std::string e = sim::parse_compensation(compensation, s.controller); !e.empty()) throw BadInput(e);
   if (s.controller.compensation == control::CompensationMode::polynomial) s.controller.compensated_delay_s = comp_delay;
+  if (const std::string e = analysis::check_rate_options(rates); !e.empty()) throw BadInput(e);
+  analysis::apply_rate_options(rates, s.controller);
   if (force_lsb > 0.0) s.protocol.scaling.force_lsb_n = force_lsb;
   if (disp_lsb > 0.0) s.protocol.scaling.displacement_lsb_m = disp_lsb;
   if (s.controller.interlock) {

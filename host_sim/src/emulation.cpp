@@ -108,6 +108,12 @@ EmulationResult emulate(const EmulationRequest& req) {
                              : req.scalar == ControllerScalar::fixed_q31_32 ? "q31.32"
                                                                              : "double";
     s["final_residual_delay_s"] = run.rig.residual_delay_s.empty() ? 0.0 : run.rig.residual_delay_s.back();
+    s["substeps"] = req.controller.substeps;
+    s["integration_step_s"] = dt * req.controller.substeps;
+    if (req.controller.substeps > 1) {
+      s["command_order"] = req.controller.command_order;
+      s["target_latency_ticks"] = req.controller.target_latency_ticks;
+    }
   }
 
   std::ostringstream csv;

@@ -16,6 +16,7 @@
 #include "limit_file.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
+#include "rate_options.hpp"
 #include "rths/version.hpp"
 
 namespace {
@@ -51,6 +52,7 @@ int run(int argc, char** argv) {
                                           scalar = "double";
   double scale_g = 0.0, delay = 0.0, dt = 0.0, tc = 0.0, comp_delay = -1.0;
   bool json = false;
+  analysis::RateOptions rates;
   auto* em = app.add_subcommand("emulate", "Run one emulated test and summarise it");
   em->add_option("model", model_path, "Model file (TOML)")->required();
   em->add_option("--excitation", excitation, "sine-sweep (0.15 g, 1 -> 10 Hz at 0.45 Hz/s) or a CSV time_s,accel_g")->required();
@@ -64,6 +66,7 @@ int run(int argc, char** argv) {
   em->add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
   em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig mode; 0: pure delay)");
   em->add_option("--scalar", scalar, "Controller arithmetic: double | float | q31.32 (fixed point; rig mode)")->capture_default_str();
+  analysis::add_rate_options(*em, rates);
   em->add_option("--out", out_dir, "Output directory")->required();
   em->add_flag("--json", json, "Print the summary as JSON");
 
@@ -90,6 +93,9 @@ int run(int argc, char** argv) {
   req.controller.stroke_limit_m = 1.0;
   req.controller.force_limit_N = 1e7;
   req.actuator_time_constant_s = tc;
+  if (const std::string e = analysis::check_rate_options(rates); !e.empty()) throw BadInput(e);
+  if (rates.substeps > 1 && req.mode != sim::EmulationMode::rig) throw BadInput("--substeps > 1 needs --mode rig");
+  analysis::apply_rate_options(rates, req.controller);
   if (scalar != "double" && scalar != "float" && scalar != "q31.32") throw BadInput("--scalar must be double, float or q31.32");
   req.scalar = scalar == "float"    ? sim::ControllerScalar::float32
                : scalar == "q31.32" ? sim::ControllerScalar::fixed_q31_32

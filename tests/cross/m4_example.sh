@@ -5,7 +5,8 @@
 #   m4_example.sh CORTEX_M4_BUILD_DIR HOST_BUILD_DIR [--no-fpu]
 # --no-fpu: the soft-float, fixed-point build: its disassembly must hold no VFP instruction.
 # Passes when the image exits 0, links no heap (no malloc / _sbrk / operator new in the ELF), and
-# every printed x1, command and force is within 1e-4 of the peak |x1| of the double-precision run.
+# every printed x1 and command is within 1e-4 (single-rate run) and 1e-3 (multi-rate run) of the
+# peak |x1| of the double-precision run.
 set -euo pipefail
 m4="$1" host="$2" nofpu="${3:-}"
 elf="$m4/firmware/bare_metal/rths-m4-example.elf"
@@ -41,26 +42,45 @@ timeout 300 qemu-system-arm -M mps2-an386 -nographic \
 rc=$?
 set -e
 if [ "$rc" -ne 0 ]; then echo "FAIL the image exited $rc"; tail -5 "$work/m4.txt"; fail=1; else echo "ok   the image ran to its end (exit 0)"; fi
-if grep -q "^armed: limit artifact accepted" "$work/m4.txt"; then
-  echo "ok   armed on the board: the compiled-in limit artifact's integrity and model hash check out"
+if [ "$(grep -c "^armed: limit artifact accepted" "$work/m4.txt")" -eq 2 ]; then
+  echo "ok   armed on the board twice: the compiled-in single- and multi-rate limit artifacts' integrity, model hash and rates check out"
 else
   echo "FAIL the image did not arm:"; grep -m1 -E "^(error|armed)" "$work/m4.txt" || true; fail=1
 fi
 "$host/firmware/bare_metal/rths-m4-example-host" > "$work/host.txt"
 /usr/bin/python3 - "$work/m4.txt" "$work/host.txt" <<'PY' || fail=1
 import sys
-rows = lambda p: [l.split() for l in open(p) if l[:1].isdigit()]
-a, b = rows(sys.argv[1]), rows(sys.argv[2])
-if len(a) != len(b) or not a:
-    sys.exit(f"FAIL {len(a)} lines from the image, {len(b)} from the host")
-peak = max(abs(int(r[1])) for r in b)
-worst = [max(abs(int(x[i]) - int(y[i])) for x, y in zip(a, b)) for i in (1, 2, 3)]
-print(f"{len(a)} samples; peak |x1| {peak} nm; largest difference from the host double build: x1 {worst[0]} nm, "
-      f"command {worst[1]} nm, force {worst[2]} mN ({worst[0] / peak:.2e} of the peak)")
-summary = [l for l in open(sys.argv[1]) if l.startswith("summary")]
-print(summary[0].strip() if summary else "no summary line")
-ok = worst[0] <= 1e-4 * peak and worst[1] <= 1e-4 * peak and summary and "feedback_lost 0 send_failures 0" in summary[0]
-print(("ok   " if ok else "FAIL ") + "the Cortex-M4 run matches the host double build within 1e-4 of the peak")
+# The output holds two runs, each starting with a "loop:" line: single rate, then multi-rate.
+def runs(path):
+    out = []
+    for line in open(path):
+        if line.startswith("loop:"):
+            out.append({"loop": line.strip(), "rows": [], "summary": ""})
+        elif out and line[:1].isdigit():
+            out[-1]["rows"].append(line.split())
+        elif out and line.startswith("summary"):
+            out[-1]["summary"] = line.strip()
+    return out
+a, b = runs(sys.argv[1]), runs(sys.argv[2])
+# Bars, relative to the run's peak |x1|. Multi-rate is 1e-3: the float and double runs drift apart
+# where rounding flips one LSB of the protocol's quantised force (2 mN), and at the integration step
+# Delta t = 10 dt such a flip moves the numerical floor (Delta t / dt)^2 = 100 x more than at single
+# rate. The host's own float build differs from its double build by as much (docs/cross-compiling.md).
+bars = {"loop: substeps 1 target_latency_ticks 0": 1e-4, "loop: substeps 10 target_latency_ticks 4": 1e-3}
+ok = len(a) == 2 and len(b) == 2 and [r["loop"] for r in a] == list(bars) and [r["loop"] for r in b] == list(bars)
+for x, y in zip(a, b):
+    if len(x["rows"]) != len(y["rows"]) or not x["rows"]:
+        print(f"FAIL {x['loop']}: {len(x['rows'])} lines from the image, {len(y['rows'])} from the host"); ok = False; continue
+    peak = max(abs(int(r[1])) for r in y["rows"])
+    worst = [max(abs(int(p[i]) - int(q[i])) for p, q in zip(x["rows"], y["rows"])) for i in (1, 2, 3)]
+    bar = bars.get(x["loop"], 0.0)
+    good = (worst[0] <= bar * peak and worst[1] <= bar * peak and "state RUNNING" in x["summary"]
+            and "feedback_lost 0 send_failures 0" in x["summary"])
+    print(f"{x['loop']}: {len(x['rows'])} samples; peak |x1| {peak} nm; largest difference from the host double build: "
+          f"x1 {worst[0]} nm, command {worst[1]} nm, force {worst[2]} mN ({worst[0] / peak:.2e} of the peak, bar {bar:g})")
+    print(f"     {x['summary']}")
+    ok = ok and good
+print(("ok   " if ok else "FAIL ") + "both Cortex-M4 runs match the host double build (single rate within 1e-4, multi-rate 1e-3 of the peak)")
 sys.exit(0 if ok else 1)
 PY
 exit $fail

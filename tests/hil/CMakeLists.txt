@@ -79,3 +79,10 @@ set_tests_properties(hil.soak PROPERTIES LABELS "hil;soak" TIMEOUT 3600 FIXTURES
 add_test(NAME hil.fault_matrix
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/fault_matrix_hil.sh" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/fault_matrix")
 set_tests_properties(hil.fault_matrix PROPERTIES LABELS hil TIMEOUT 900 FIXTURES_REQUIRED hil_vm)
+
+# Issue 7: the multi-rate loop (Delta t = 10/2048 s, commands at 1/2048 s) over vcan0: the interlock
+# with a multi-rate limit, and the instability delay bisected against the multi-rate tau_cr.
+add_test(NAME hil.multi_rate
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/multi_rate_hil.py" --bin "${CMAKE_BINARY_DIR}" --steps 7
+          --work "${CMAKE_CURRENT_BINARY_DIR}/multi_rate")
+set_tests_properties(hil.multi_rate PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm)

@@ -69,8 +69,9 @@ def growth_rate(path, t0):
     return (n * stl - st * sl) / (n * stt - st * st)
 
 
-def run_step(bin_dir, work, step, cases):
-    """cases: list of (tag, model, delay). Returns {tag: (unstable, summary)}."""
+def run_step(bin_dir, work, step, cases, controller_args=""):
+    """cases: list of (tag, model, delay); controller_args: more rths-controller options (e.g. the
+    multi-rate loop's). Returns {tag: (unstable, summary)}."""
     d = os.path.join(work, f"step{step}")
     os.makedirs(d, exist_ok=True)
     lines = ["set +e", "O=$RTHS_HIL_OUT"]
@@ -79,11 +80,11 @@ def run_step(bin_dir, work, step, cases):
         files.append(model)
         m = "$RTHS_HIL_FILES/" + os.path.basename(model)
         lines += [
-            f"rths-actuator {m} --can vcan0 --excitation $RTHS_HIL_FILES/pulse.csv --delay-s {delay:.7f} {SCALE} --idle-exit-s 0.3 "
+            f"rths-actuator {m} --can vcan0 --excitation $RTHS_HIL_FILES/pulse.csv --dt {DT!r} --delay-s {delay:.7f} {SCALE} --idle-exit-s 0.3 "
             f"--stroke-limit-m 1 --force-limit-n 1e6 > $O/{tag}.actuator.out 2>&1 &",
             "apid=$!",
             f"rths-controller {m} --can vcan0 --excitation $RTHS_HIL_FILES/pulse.csv --dt {DT!r} --duration-s {DURATION} "
-            f"--interlock off --stroke-limit-m 0.05 --force-limit-n 1e6 {SCALE} --json $O/{tag}.json --history $O/{tag}.csv "
+            f"--interlock off --stroke-limit-m 0.05 --force-limit-n 1e6 {SCALE} {controller_args} --json $O/{tag}.json --history $O/{tag}.csv "
             f"> $O/{tag}.out 2>&1",
             "wait $apid",
         ]

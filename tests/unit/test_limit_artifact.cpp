@@ -57,6 +57,7 @@ LimitArtifact unsealed_artifact() {
   a.margin_s = 0.002;
   a.dt_s = kDt;
   a.lambda = kLambda;
+  a.substeps = 1;
   a.model_sha256 = reference_model_hash();
   return a;
 }
@@ -89,7 +90,7 @@ bool same_bits(const LimitArtifact& x, const LimitArtifact& y) {
          x.critical_mode == y.critical_mode && x.story_count == y.story_count &&
          bits(x.tau_cr_s) == bits(y.tau_cr_s) && bits(x.omega_cr_rad_s) == bits(y.omega_cr_rad_s) &&
          bits(x.margin_s) == bits(y.margin_s) && bits(x.dt_s) == bits(y.dt_s) &&
-         bits(x.lambda) == bits(y.lambda) && x.model_sha256 == y.model_sha256 &&
+         bits(x.lambda) == bits(y.lambda) && x.rates() == y.rates() && x.model_sha256 == y.model_sha256 &&
          x.integrity_sha256 == y.integrity_sha256;
 }
 
@@ -152,6 +153,9 @@ TEST(LimitArtifact, IsConstexprAggregate) {
                                .margin_s = 0.125,
                                .dt_s = 0.001,
                                .lambda = 4.0,
+                               .substeps = 1,
+                               .command_order = 0,
+                               .target_latency_ticks = 0,
                                .model_sha256 = {},
                                .integrity_sha256 = {}};
   static_assert(a.trip_threshold_s() == 0.375);
@@ -159,10 +163,10 @@ TEST(LimitArtifact, IsConstexprAggregate) {
 }
 
 TEST(LimitArtifact, KnownIntegrityDigest) {
-  // python3: hashlib.sha256(b"rths-limit-v1" + struct.pack("<I", 1) + b"0.1.0".ljust(16, b"\0")
+  // python3: hashlib.sha256(b"rths-limit-v2" + struct.pack("<I", 2) + b"0.1.0".ljust(16, b"\0")
   //   + struct.pack("<BBHI", 1, 2, 1, 3) + struct.pack("<ddddd", 0.0123, 37.5, 0.002, 1/1024, 4.0)
-  //   + model_digest).hexdigest()
-  STRCMP_EQUAL("15c674ea9f6e1957a6544a998187f9e0ead051ba40c26d55e0e16a43acabf05d",
+  //   + struct.pack("<HBB", 1, 0, 0) + model_digest).hexdigest()
+  STRCMP_EQUAL("edc33a33ae30e49ca552c99ed8c18b203273e119272332c14281cb130aba88bf",
                hex_of(rths::limit::compute_integrity(unsealed_artifact())).c_str());
 }
 
@@ -179,7 +183,7 @@ TEST(LimitArtifact, UnsealedIsIntegrityMismatch) {
 }
 
 TEST(LimitArtifact, BadFormatVersion) {
-  for (std::uint32_t v : {0u, 2u, 0xffffffffu}) {
+  for (std::uint32_t v : {0u, 1u, 3u, 0xffffffffu}) {
     LimitArtifact a = unsealed_artifact();
     a.format_version = v;
     rths::limit::seal(a);
@@ -384,7 +388,8 @@ namespace {
 const char* const kRequiredKeys[] = {
     "format_version", "tool_version",   "method", "pade_order", "critical_mode",
     "story_count",    "tau_cr_s",       "omega_cr_rad_s", "margin_s", "dt_s",
-    "lambda",         "model_sha256",   "integrity_sha256"};
+    "lambda",         "substeps",       "command_order",  "target_latency_ticks",
+    "model_sha256",   "integrity_sha256"};
 
 nlohmann::json sample_provenance() {
   return {{"model_file", "examples/three_story.toml"},

@@ -9,13 +9,22 @@
 //   arm(limit)   IDLE -> ARMED, after check_for_arming (integrity, model hash, dt, lambda);
 //                refused with the reason otherwise. With the interlock off no limit is needed.
 //   start()      ARMED -> RUNNING.
-//   tick(in)     RUNNING: integrate, compensate, command, monitor. A protection trip latches
+//   tick(in)     RUNNING: integrate (every `substeps` ticks), generate the command, compensate,
+//                monitor. A protection trip latches
 //                TRIPPED(reason); finish() (the record ended) goes to COMPLETED. Both ramp the
 //                command to the safe position over ramp_time_s (half cosine, never a step).
 //                In IDLE / ARMED the command holds the safe position.
 //   stop()       RUNNING -> TRIPPED(operator_stop).
 //   fault(r)     RUNNING -> TRIPPED(r), for protections outside the controller (ControllerNode).
 //   reset()      COMPLETED / TRIPPED -> IDLE once the ramp has finished.
+// Multi-rate loop (docs/theory.md §8): the numerical substructure is integrated with the step
+// Delta t = substeps * dt (dt is the control tick), and a CommandGenerator (predictor-corrector)
+// turns its targets into one command per tick. The step starts at the block's first tick with
+// the forces measured then, is spread over target_latency_ticks + 1 ticks (its 2N rows in equal
+// slices: the cost per tick that a microcontroller's low-priority task would see), and its
+// target reaches the generator at tick target_latency_ticks of the block; the generator
+// extrapolates until then. Delay compensation, the delay estimators and every protection run at
+// dt. substeps = 1 is the single-rate loop, bit for bit.
 // Nothing else moves the actuator. No heap, no exceptions; Scalar = float, double or
 // rths::fixed::Q (the integrator's arithmetic); the monitors work in double.
 
@@ -25,6 +34,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "rths/control/command_generator.hpp"
 #include "rths/control/delay_compensation.hpp"
 #include "rths/control/delay_estimator.hpp"
 #include "rths/control/scalar.hpp"
@@ -54,6 +64,9 @@ struct ControllerConfig {
   double deadline_s = 0.0;             // tick budget; 0: not monitored
   double ramp_time_s = 0.5;
   double safe_position_m = 0.0;
+  int substeps = 1;              // control ticks per integration step, 1..kMaxSubsteps
+  int command_order = 3;         // predictor-corrector order, 1..3 (unused when substeps = 1)
+  int target_latency_ticks = 0;  // 0..substeps-1: the step is spread over this + 1 ticks
   DelayEstimatorConfig actuator_estimator{};   // actuator delay (adaptive compensation)
   DelayEstimatorConfig residual_estimator{};   // residual loop delay (interlock)
 };
@@ -74,6 +87,8 @@ struct TickOutput {
   State state = State::idle;
   TripReason trip_reason = TripReason::none;
 };
+
+inline constexpr int kMaxSubsteps = 64;
 
 enum class ConfigureStatus : std::uint8_t { ok, running, bad_model, bad_substructure, bad_config };
 
@@ -100,22 +115,27 @@ class Controller {
   using Sub = GuiLambdaSubstructure<N, R, Scalar>;
   using VecR = Eigen::Matrix<double, R, 1>;
 
-  // Preconditions: stories[0..count) is the whole frame; dt_s is the controller's tick.
+  // Preconditions: stories[0..count) is the whole frame; dt_s is the controller's tick (the
+  // integration step is cfg.substeps * dt_s).
   ConfigureStatus configure(const model::Story* stories, std::size_t count, double dt_s, double lambda,
                             const ControllerConfig& cfg) {
     if (state_ == State::running) return ConfigureStatus::running;
     if (cfg.polynomial_order < 0 || cfg.polynomial_order > kMaxExtrapolationOrder || !(cfg.ramp_time_s >= 0.0) ||
         !(cfg.stroke_limit_m > 0.0) || !(cfg.force_limit_N > 0.0) || cfg.stale_feedback_ticks < 1 ||
         cfg.ground_underrun_ticks < 1 ||
-        cfg.energy_confirm_windows < 1 || cfg.energy_confirm_windows >= kEnergyHistory)
+        cfg.energy_confirm_windows < 1 || cfg.energy_confirm_windows >= kEnergyHistory ||
+        cfg.substeps < 1 || cfg.substeps > kMaxSubsteps || cfg.command_order < 1 || cfg.command_order > kMaxCommandOrder ||
+        cfg.target_latency_ticks < 0 || cfg.target_latency_ticks >= cfg.substeps)
       return ConfigureStatus::bad_config;
     SubstructureParams<N, R> p;
-    build_result_ = build_substructure<N, R>(stories, count, dt_s, lambda, p);
+    build_result_ = build_substructure<N, R>(stories, count, dt_s * cfg.substeps, lambda, p);
     if (build_result_ != BuildResult::ok) return ConfigureStatus::bad_model;
     configure_result_ = sub_.configure(p);
     if (configure_result_ != ConfigureResult::ok) return ConfigureStatus::bad_substructure;
+    generator_.configure(cfg.substeps, cfg.command_order);  // validated above
     cfg_ = cfg;
     dt_ = dt_s;
+    step_s_ = dt_s * cfg.substeps;
     lambda_ = lambda;
     model_hash_ = model::model_hash(stories, count);
     mass_ = p.mass;
@@ -142,7 +162,7 @@ class Controller {
       if (cfg_.interlock) return ArmStatus::limit_required;
       has_limit_ = false;
     } else {
-      last_arm_check_ = limit::check_for_arming(*artifact, model_hash_, dt_, lambda_);
+      last_arm_check_ = limit::check_for_arming(*artifact, model_hash_, dt_, lambda_, loop_rates());
       if (last_arm_check_ != limit::ArmCheck::ok) return ArmStatus::artifact_rejected;
       limit_ = *artifact;
       has_limit_ = true;
@@ -156,6 +176,8 @@ class Controller {
     if (state_ != State::armed) return false;
     sub_.reset();
     sub_.predict();  // from rest: the first targets are zero
+    generator_.reset(sub_.interface_targets());
+    block_tick_ = 0;
     last_target_ = current_targets();
     last_command_ = command_from(last_target_);
     for (int i = 0; i < R; ++i) {
@@ -244,6 +266,12 @@ class Controller {
   double injected_energy_J() const { return energy_injected_J_; }
   double trip_threshold_s() const { return has_limit_ ? limit_.trip_threshold_s() : 0.0; }
   const Sub& substructure() const { return sub_; }
+  const CommandGenerator<R, Scalar>& command_generator() const { return generator_; }
+  // The loop's rates as the limit artifact records them.
+  limit::LoopRates loop_rates() const {
+    return {static_cast<std::uint16_t>(cfg_.substeps), static_cast<std::uint8_t>(cfg_.substeps > 1 ? cfg_.command_order : 0),
+            static_cast<std::uint8_t>(cfg_.target_latency_ticks)};
+  }
   VecR last_target() const { return last_target_; }
   BuildResult build_result() const { return build_result_; }
   ConfigureResult configure_result() const { return configure_result_; }
@@ -325,13 +353,24 @@ class Controller {
     prev_measured_ = x;
     prev_target_ = last_target_;
 
-    // Integrate: finish the step with the measured forces, start the next one.
-    sub_.correct(Scalar(in.ground_accel_mps2), to_scalar(f));
-    if (!all_healthy(sub_.acceleration())) return trip(TripReason::not_finite);
-    energy_dissipated_J_ += dt_ * velocity_dot(damping_);
-    sub_.predict();
-    if (!all_healthy(sub_.displacement()) || !all_healthy(sub_.velocity())) return trip(TripReason::not_finite);
-    last_target_ = current_targets();
+    // Integrate: finish the step with the forces measured at the block's first tick, start the
+    // next one. Whole in that tick, or in slices over target_latency_ticks + 1 ticks.
+    const int last_slice = cfg_.target_latency_ticks;
+    if (last_slice == 0 && block_tick_ == 0) {
+      sub_.correct(Scalar(in.ground_accel_mps2), to_scalar(f));
+      if (!all_healthy(sub_.acceleration())) return trip(TripReason::not_finite);
+      energy_dissipated_J_ += step_s_ * velocity_dot(damping_);
+      sub_.predict();
+      if (!all_healthy(sub_.displacement()) || !all_healthy(sub_.velocity())) return trip(TripReason::not_finite);
+      if (cfg_.substeps > 1) generator_.set_target(sub_.interface_targets());
+    } else if (block_tick_ <= last_slice && !integrate_slice(in, f)) {
+      return trip(TripReason::not_finite);
+    }
+    block_tick_ = block_tick_ + 1 == cfg_.substeps ? 0 : block_tick_ + 1;
+    // The reference for this tick: the target itself at single rate (what the generator would
+    // return, bit for bit, without its Lagrange weights).
+    const VecRS reference = cfg_.substeps == 1 ? sub_.interface_targets() : generator_.next();
+    for (int i = 0; i < R; ++i) last_target_(i) = as_double(reference(i));
     last_command_ = command_from(last_target_);
     if (!last_command_.allFinite()) return trip(TripReason::not_finite);
     if ((last_command_.array().abs() > cfg_.stroke_limit_m).any()) return trip(TripReason::stroke_limit);
@@ -339,9 +378,35 @@ class Controller {
     if (cfg_.interlock) monitor_interlock();
   }
 
-  double velocity_dot(const Eigen::Matrix<double, N, N>& m) const {
+  // One slice of a step spread over target_latency_ticks + 1 ticks (kept out of run_tick, which
+  // stays small for the single-rate loop). False: the step produced a non-finite value.
+  bool integrate_slice(const TickInput<R>& in, const VecR& f) {
+    const int last_slice = cfg_.target_latency_ticks;
+    if (block_tick_ == 0) sub_.begin_step(Scalar(in.ground_accel_mps2), to_scalar(f)), step_dissipation_ = 0.0;
+    const int slices = last_slice + 1;
+    const int first = block_tick_ * Sub::kStepRows / slices, end = (block_tick_ + 1) * Sub::kStepRows / slices;
+    sub_.step_rows(first, end);
+    // The energy the step dissipates, v C v of the velocity it starts from, row by row with the step.
+    if (first < N) {
+      const Eigen::Matrix<double, N, 1> v = velocity();
+      for (int i = first; i < end && i < N; ++i) step_dissipation_ += v(i) * damping_.row(i).dot(v);
+    }
+    if (block_tick_ != last_slice) return true;
+    if (!all_healthy(sub_.pending_acceleration())) return false;
+    energy_dissipated_J_ += step_s_ * step_dissipation_;
+    sub_.commit_step();
+    if (!all_healthy(sub_.displacement()) || !all_healthy(sub_.velocity())) return false;
+    generator_.set_target(sub_.interface_targets());
+    return true;
+  }
+
+  Eigen::Matrix<double, N, 1> velocity() const {
     Eigen::Matrix<double, N, 1> v;
     for (int i = 0; i < N; ++i) v(i) = as_double(sub_.velocity()(i));
+    return v;
+  }
+  double velocity_dot(const Eigen::Matrix<double, N, N>& m) const {
+    const Eigen::Matrix<double, N, 1> v = velocity();
     return v.dot(m * v);
   }
 
@@ -383,8 +448,11 @@ class Controller {
   }
 
   ControllerConfig cfg_{};
-  double dt_ = 1.0, lambda_ = 4.0;
+  double dt_ = 1.0, lambda_ = 4.0, step_s_ = 1.0;
   Sub sub_;
+  CommandGenerator<R, Scalar> generator_;
+  int block_tick_ = 0;  // tick within the integration block, 0..substeps-1
+  double step_dissipation_ = 0.0;  // v C v of the step in progress (sliced form)
   DelayCompensator<R, Scalar> compensator_;
   DelayEstimator<HistoryCapacity> actuator_est_[R];
   DelayEstimator<HistoryCapacity> residual_est_[R];

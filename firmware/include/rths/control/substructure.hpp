@@ -98,6 +98,10 @@ class GuiLambdaSubstructure {
     d_.setZero();
     v_.setZero();
     a_.setZero();
+    d_next_.setZero();
+    v_next_.setZero();
+    a_next_.setZero();
+    force_.setZero();
   }
 
   // A given initial state (free-vibration tests); the acceleration follows from the equation
@@ -123,6 +127,48 @@ class GuiLambdaSubstructure {
     a_ = -(influence_ * ground_accel) - minv_c_ * v_ - minv_k_ * d_ - minv_u_ * measured_force;
   }
 
+  // The same step (correct() with these inputs, then predict()) cut into slices, so that a
+  // multi-rate loop can spread it over several control ticks. The step is 2N rows: rows 0..N-1
+  // compute the new acceleration (2N + R + 1 multiply-adds each), rows N..2N-1 the new
+  // displacement and velocity (2N + 1 each, from the whole new acceleration, so they come after).
+  // Usage: begin_step(), then step_rows() over consecutive ranges that cover [0, 2N), then
+  // commit_step(), which makes the new state current; until then displacement(), velocity() and
+  // acceleration() keep the old one. The result equals correct() + predict() up to rounding (the
+  // products are taken over row blocks).
+  static constexpr int kStepRows = 2 * N;
+  void begin_step(Scalar ground_accel, const VecR& measured_force) {
+    ground_ = ground_accel;
+    force_ = measured_force;
+  }
+  // Preconditions: 0 <= first <= end <= kStepRows, and every row of [0, N) done before any of [N, 2N).
+  void step_rows(int first, int end) {
+    // Row blocks of the column-major matrices: the same matrix-vector kernels as the whole step.
+    if (first < N) {
+      const int n = (end < N ? end : N) - first;
+      auto a = a_next_.segment(first, n);
+      a.noalias() = -(influence_.segment(first, n) * ground_);
+      a.noalias() -= minv_c_.middleRows(first, n) * v_;
+      a.noalias() -= minv_k_.middleRows(first, n) * d_;
+      a.noalias() -= minv_u_.middleRows(first, n) * force_;
+    }
+    if (end > N) {
+      const int r = (first > N ? first : N) - N, n = end - N - r;
+      auto d = d_next_.segment(r, n);
+      auto v = v_next_.segment(r, n);
+      d.noalias() = d_.segment(r, n) + dt_ * v_.segment(r, n);
+      d.noalias() += dt2_alpha_.middleRows(r, n) * a_next_;
+      v.noalias() = v_.segment(r, n);
+      v.noalias() += dt_alpha_.middleRows(r, n) * a_next_;
+    }
+  }
+  // The acceleration of the step in progress (valid once rows 0..N-1 are done).
+  const VecN& pending_acceleration() const { return a_next_; }
+  void commit_step() {
+    a_ = a_next_;
+    d_ = d_next_;
+    v_ = v_next_;
+  }
+
   const VecN& displacement() const { return d_; }
   const VecN& velocity() const { return v_; }
   const VecN& acceleration() const { return a_; }
@@ -134,6 +180,9 @@ class GuiLambdaSubstructure {
   Eigen::Matrix<Scalar, R, N> command_rows_;
   VecN influence_;
   VecN d_, v_, a_;
+  VecN d_next_, v_next_, a_next_;  // the step in progress (sliced form)
+  Scalar ground_{};
+  VecR force_;
 };
 
 }  // namespace rths::control

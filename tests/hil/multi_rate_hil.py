@@ -1,0 +1,145 @@
+#!/usr/bin/python3
+"""The multi-rate loop over vcan in the VM (issue 7, acceptance): the paper 2-DOF model with the
+control tick dt = 1/2048 s and the integration step Delta t = 10 dt (rths-controller --substeps 10,
+predictor-corrector order 3), rths-actuator as the rig.
+
+1. One VM boot with the interlock on and the multi-rate limit (rths-analyze limit --substeps 10,
+   margin 1 ms), El Centro N-S at 0.5 g for 8 s: at 2 ms and at tau_cr - margin - 0.1 ms the run
+   completes; at tau_cr + 0.5 ms it trips delay_limit before |x1| or |x2| reaches 1.5 x the
+   no-delay peak (rths-sim emulate --mode rig at zero delay).
+2. The delay at which the loop goes unstable, interlock off: bisected over VM boots as in
+   table5_hil.py (free vibration after a ground pulse, log-peak slope of x1), against the
+   multi-rate tau_cr from rths-analyze critical-delay --substeps 10. Bar: 0.3 ms.
+Usage: multi_rate_hil.py --bin BUILD --work DIR [--steps 7]
+Writes DIR/multi_rate.json; exit 1 when a check fails."""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import table5_hil  # noqa: E402  (the pulse, the growth rate, the bisection step)
+
+HERE = table5_hil.HERE
+ROOT = table5_hil.ROOT
+DT = table5_hil.DT
+RATE = "--substeps 10 --command-order 3 --target-latency-ticks 0"
+MODEL = os.path.join(ROOT, "examples", "paper_2dof.toml")
+RECORD = os.path.join(ROOT, "..", "shared", "data", "ground_motions", "elcentro_1940_ns_chopra.csv")
+MARGIN = 0.001
+
+
+def analyze(bin_dir, *args):
+    return subprocess.run([f"{bin_dir}/analysis_tool/rths-analyze", *args], check=True, capture_output=True, text=True).stdout
+
+
+def no_delay_peaks(bin_dir, work):
+    out = os.path.join(work, "no_delay")
+    subprocess.run([f"{bin_dir}/host_sim/rths-sim", "emulate", MODEL, "--excitation", RECORD, "--scale-g", "0.5",
+                    "--delay-s", "0", "--dt", repr(DT), "--mode", "rig", "--interlock", "off", *RATE.split(),
+                    "--out", out, "--json"], check=True, capture_output=True, text=True)
+    s = json.load(open(os.path.join(out, "summary.json")))
+    return s["peak_abs_disp_m"]
+
+
+def interlock_boot(bin_dir, work, limit, cases):
+    d = os.path.join(work, "interlock")
+    os.makedirs(d, exist_ok=True)
+    lines = ["set +e", "O=$RTHS_HIL_OUT", "F=$RTHS_HIL_FILES"]
+    for tag, delay in cases:
+        lines += [
+            f"rths-actuator $F/paper_2dof.toml --can vcan0 --excitation $F/record.csv --scale-g 0.5 --dt {DT!r} --delay-s {delay:.7f} "
+            f"{table5_hil.SCALE} --idle-exit-s 0.3 --stroke-limit-m 1 --force-limit-n 1e6 --json $O/{tag}.actuator.json "
+            f"> $O/{tag}.actuator.out 2>&1 &",
+            "apid=$!",
+            f"rths-controller $F/paper_2dof.toml --can vcan0 --excitation $F/record.csv --scale-g 0.5 --dt {DT!r} "
+            f"--duration-s 8 {RATE} --limit $F/limit.json --stroke-limit-m 1 --force-limit-n 1e6 {table5_hil.SCALE} "
+            f"--json $O/{tag}.json > $O/{tag}.out 2>&1",
+            "wait $apid",
+        ]
+    script = os.path.join(d, "guest.sh")
+    open(script, "w").write("\n".join(lines) + "\n")
+    shutil.copy(RECORD, os.path.join(d, "record.csv"))
+    files = [f"{bin_dir}/host_sim/rths-controller", f"{bin_dir}/host_sim/rths-actuator", MODEL, limit, os.path.join(d, "record.csv")]
+    subprocess.run(["bash", os.path.join(HERE, "vm", "run-in-vm.sh"), "--timeout", "900", "--out", os.path.join(d, "vm"),
+                    "--script", script, "--files", *files], check=True, stdout=subprocess.DEVNULL)
+    res = {}
+    for tag, _ in cases:
+        res[tag] = (json.load(open(os.path.join(d, "vm", "files", f"{tag}.json"))),
+                    json.load(open(os.path.join(d, "vm", "files", f"{tag}.actuator.json"))))
+    return res
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--steps", type=int, default=7)
+    ap.add_argument("--tolerance-ms", type=float, default=0.3)
+    a = ap.parse_args()
+    os.makedirs(a.work, exist_ok=True)
+    failures = []
+
+    def check(ok, what):
+        print(("ok   " if ok else "FAIL ") + what, flush=True)
+        if not ok:
+            failures.append(what)
+
+    tau_cr = json.loads(analyze(a.bin, "critical-delay", MODEL, "--dt", repr(DT), *RATE.split(), "--json"))["results"][0]["tau_cr_s"]
+    limit = os.path.join(a.work, "limit.json")
+    analyze(a.bin, "limit", MODEL, "--dt", repr(DT), *RATE.split(), "--margin-s", repr(MARGIN), "--out", limit)
+    print(f"multi-rate tau_cr {1e3 * tau_cr:.4f} ms (rths-analyze, {RATE}); limit trips at {1e3 * (tau_cr - MARGIN):.4f} ms")
+    report = {"tau_cr_s": tau_cr, "margin_s": MARGIN}
+
+    # 1. The interlock with the multi-rate limit.
+    peak0 = no_delay_peaks(a.bin, a.work)
+    # The rig adds to the actuator's delay: rths-actuator samples its feedback 0.1 ms before the
+    # controller's tick (--sample-lead-s) and the answer crosses the bus, so the loop delay the
+    # interlock sees is about 0.11 ms longer (docs/validation.md). "below" is 0.25 ms under the
+    # threshold in actuator delay, hence about 0.14 ms under it in loop delay.
+    cases = [("small", 0.002), ("below", tau_cr - MARGIN - 0.00025), ("above", tau_cr + 0.0005)]
+    runs = interlock_boot(a.bin, a.work, limit, cases)
+    report["interlock"] = {}
+    for tag, delay in cases:
+        c, act = runs[tag]
+        x1 = c["peak_abs_numerical_disp_m"]
+        x2 = max(act["peak_abs_physical_disp_m"])
+        report["interlock"][tag] = {"delay_s": delay, "state": c["state"], "trip_reason": c["trip_reason"],
+                                    "trip_time_s": c["trip_time_s"], "peak_x1_m": x1, "peak_x2_m": x2,
+                                    "no_delay_peak_m": peak0, "loop": c["loop"]}
+        print(f"{tag}: delay {1e3 * delay:.3f} ms -> {c['state']} {c['trip_reason'] or ''}; peak x1 {x1 / peak0[0]:.3f}, "
+              f"x2 {x2 / peak0[1]:.3f} x the no-delay peak", flush=True)
+        check(c["loop"]["substeps"] == 10 and c["loop"]["late_blocks"] == 0, f"{tag}: ran with 10 substeps, no late target")
+        if tag == "above":
+            check(c["state"] == "TRIPPED" and c["trip_reason"] == "delay_limit", f"{tag}: tripped delay_limit")
+        else:
+            check(c["state"] == "COMPLETED", f"{tag}: completed without a trip")
+        check(x1 < 1.5 * peak0[0] and x2 < 1.5 * peak0[1], f"{tag}: |x1|, |x2| below 1.5 x the no-delay peaks")
+
+    # 2. The instability delay, bisected.
+    table5_hil.pulse_csv(a.work)
+    lo, hi = 0.7 * tau_cr, 1.3 * tau_cr
+    report["bisection"] = []
+    for step in range(a.steps):
+        mid = 0.5 * (lo + hi)
+        unstable, info = table5_hil.run_step(a.bin, a.work, step, [("paper", MODEL, mid)], controller_args=RATE)["paper"]
+        report["bisection"].append(info)
+        print(f"step {step}: delay {1e3 * mid:.3f} ms -> {'unstable' if unstable else 'stable'} "
+              f"(growth {info['growth_rate_per_s']})", flush=True)
+        if unstable:
+            hi = mid
+        else:
+            lo = mid
+    hil = 0.5 * (lo + hi)
+    report["hil_instability_delay_s"], report["bracket_s"] = hil, [lo, hi]
+    print(f"HIL instability delay {1e3 * hil:.3f} ms (between {1e3 * lo:.3f} and {1e3 * hi:.3f}), "
+          f"multi-rate tau_cr {1e3 * tau_cr:.3f} ms: {1e3 * (hil - tau_cr):+.3f} ms")
+    check(abs(hil - tau_cr) <= 1e-3 * a.tolerance_ms, f"HIL instability delay within {a.tolerance_ms} ms of tau_cr")
+    json.dump(report, open(os.path.join(a.work, "multi_rate.json"), "w"), indent=2)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
