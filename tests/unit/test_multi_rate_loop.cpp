@@ -17,6 +17,7 @@
 #include "multi_rate.hpp"
 #include "rig_emulator.hpp"
 #include "rths/control/controller.hpp"
+#include "rths/fixed/q_format_eigen.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -175,6 +176,31 @@ TEST(MultiRateLoop, NoHeapAfterConfigure) {
   CHECK_TRUE(reset);
   LONGS_EQUAL(0, allocations);
   delete r;
+}
+
+// The same for a 12-DOF frame (row blocks of 12 x 12 matrices in the sliced step, Eigen's
+// matrix-vector kernels on dynamic-size blocks), double and Q31.32, the step spread over 7 ticks.
+template <typename Scalar>
+std::size_t allocations_of_a_tall_frame() {
+  using model::Substructure;
+  std::vector<model::Story> s(13, model::Story{1000.0, 4e7, 2e4, Substructure::numerical, Substructure::numerical});
+  s.back().story = s.back().floor = Substructure::physical;
+  auto* ctl = new control::Controller<12, 1, Scalar>;
+  const bool ok = ctl->configure(s.data(), s.size(), kTick, 4.0, open_loop_config(8, 2, 6)) == ConfigureStatus::ok &&
+                  ctl->arm(nullptr) == control::ArmStatus::ok;
+  rths::test::start_counting_allocations();
+  ctl->start();
+  for (long n = 0; n < 800; ++n) ctl->tick(open_loop_input(n));
+  const std::size_t allocations = rths::test::stop_counting_allocations();
+  CHECK_TRUE(ok);
+  CHECK_TRUE(ctl->state() == control::State::running);
+  delete ctl;
+  return allocations;
+}
+
+TEST(MultiRateLoop, NoHeapWithATallFrame) {
+  LONGS_EQUAL(0, allocations_of_a_tall_frame<double>());
+  LONGS_EQUAL(0, allocations_of_a_tall_frame<fixed::Q31_32>());
 }
 
 // What the actuator receives (the rig emulation's commands) has no steps at the integration
