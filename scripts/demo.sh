@@ -29,4 +29,8 @@ echo; echo "== Root loci and equivalent damping (CSV + PNG)"
 echo; echo "== Limit artifact for a controller running at dt = 1/2048 s, 0.5 ms margin"
 "$analyze" limit "$model" --dt 0.00048828125 --margin-s 0.0005 --out "$out/limit.json"
 
-echo; echo "Outputs in $out: critical_delay.json, limit.json, limit.hpp, locus/*.csv, locus/*.png"
+echo; echo "== The multi-rate loop: integration at 10/2048 s, commands at 1/2048 s (order-3 predictor-corrector)"
+"$analyze" critical-delay "$model" --dt 0.00048828125 --substeps 10
+"$analyze" limit "$model" --dt 0.00048828125 --substeps 10 --margin-s 0.0005 --out "$out/limit_multi_rate.json"
+
+echo; echo "Outputs in $out: critical_delay.json, limit.json, limit.hpp, limit_multi_rate.json, limit_multi_rate.hpp, locus/*.csv, locus/*.png"
