@@ -6,13 +6,18 @@ predictor-corrector order 3), rths-actuator as the rig.
 1. One VM boot with the interlock on and the multi-rate limit (rths-analyze limit --substeps 10,
    margin 1 ms), El Centro N-S at 0.5 g for 8 s: at 2 ms and at tau_cr - margin - 0.1 ms the run
    completes; at tau_cr + 0.5 ms it trips delay_limit before |x1| or |x2| reaches 1.5 x the
-   no-delay peak (rths-sim emulate --mode rig at zero delay).
+   no-delay peak (rths-sim emulate --mode rig at zero delay). At 2 ms the commands rths-actuator
+   received (its candump log, decoded by rths-log) are as smooth as the single-rate loop's at dt:
+   largest increment and second difference against rths-sim's single-rate run, with room for the
+   protocol's 2 um quantisation; holding each target would step 10 x.
 2. The delay at which the loop goes unstable, interlock off: bisected over VM boots as in
    table5_hil.py (free vibration after a ground pulse, log-peak slope of x1), against the
    multi-rate tau_cr from rths-analyze critical-delay --substeps 10. Bar: 0.3 ms.
 Usage: multi_rate_hil.py --bin BUILD --work DIR [--steps 7]
 Writes DIR/multi_rate.json; exit 1 when a check fails."""
 import argparse
+import csv
+import io
 import json
 import os
 import shutil
@@ -35,6 +40,34 @@ def analyze(bin_dir, *args):
     return subprocess.run([f"{bin_dir}/analysis_tool/rths-analyze", *args], check=True, capture_output=True, text=True).stdout
 
 
+def smoothness(values):
+    inc = max(abs(b - a) for a, b in zip(values, values[1:]))
+    second = max(abs(c - 2 * b + a) for a, b, c in zip(values, values[1:], values[2:]))
+    return inc, second
+
+
+def single_rate_smoothness(bin_dir, work, delay):
+    """The commands of the single-rate loop at dt (rths-sim, rig mode) over the run: the reference."""
+    out = os.path.join(work, "single_rate")
+    subprocess.run([f"{bin_dir}/host_sim/rths-sim", "emulate", MODEL, "--excitation", RECORD, "--scale-g", "0.5",
+                    "--delay-s", repr(delay), "--dt", repr(DT), "--mode", "rig", "--interlock", "off", "--out", out],
+                   check=True, capture_output=True, text=True)
+    with open(os.path.join(out, "history.csv")) as f:
+        rows = list(csv.DictReader(f))
+    return smoothness([float(r["command1_m"]) for r in rows if float(r["time_s"]) <= 8.0])
+
+
+def received_commands(bin_dir, log):
+    """Displacement of every command frame rths-actuator received while the controller was RUNNING."""
+    out = subprocess.run([f"{bin_dir}/host_sim/rths-log", "decode", log, "--message", "Command1", *table5_hil.SCALE.split()],
+                         check=True, capture_output=True, text=True).stdout
+    rows = list(csv.DictReader(io.StringIO(out)))
+    running = [r for r in rows if r["direction"] == "R" and r["result"] == "ok" and r["ControllerState"] == "2"]
+    counters = [int(r["Counter"]) for r in running]
+    gaps = sum(1 for a, b in zip(counters, counters[1:]) if (b - a) % 16 != 1)
+    return [float(r["Displacement1"]) for r in running], gaps
+
+
 def no_delay_peaks(bin_dir, work):
     out = os.path.join(work, "no_delay")
     subprocess.run([f"{bin_dir}/host_sim/rths-sim", "emulate", MODEL, "--excitation", RECORD, "--scale-g", "0.5",
@@ -51,7 +84,7 @@ def interlock_boot(bin_dir, work, limit, cases):
     for tag, delay in cases:
         lines += [
             f"rths-actuator $F/paper_2dof.toml --can vcan0 --excitation $F/record.csv --scale-g 0.5 --dt {DT!r} --delay-s {delay:.7f} "
-            f"{table5_hil.SCALE} --idle-exit-s 0.3 --stroke-limit-m 1 --force-limit-n 1e6 --json $O/{tag}.actuator.json "
+            f"{table5_hil.SCALE} --idle-exit-s 0.3 --stroke-limit-m 1 --force-limit-n 1e6 --json $O/{tag}.actuator.json --log $O/{tag}.actuator.log "
             f"> $O/{tag}.actuator.out 2>&1 &",
             "apid=$!",
             f"rths-controller $F/paper_2dof.toml --can vcan0 --excitation $F/record.csv --scale-g 0.5 --dt {DT!r} "
@@ -117,6 +150,19 @@ def main():
         else:
             check(c["state"] == "COMPLETED", f"{tag}: completed without a trip")
         check(x1 < 1.5 * peak0[0] and x2 < 1.5 * peak0[1], f"{tag}: |x1|, |x2| below 1.5 x the no-delay peaks")
+
+    # The commands the actuator received at 2 ms, against the single-rate loop's.
+    lsb = 2e-6
+    ref_inc, ref_second = single_rate_smoothness(a.bin, a.work, 0.002)
+    cmds, gaps = received_commands(a.bin, os.path.join(a.work, "interlock", "vm", "files", "small.actuator.log"))
+    inc, second = smoothness(cmds)
+    report["smoothness"] = {"frames": len(cmds), "counter_gaps": gaps, "largest_increment_m": inc, "largest_second_difference_m": second,
+                            "single_rate_increment_m": ref_inc, "single_rate_second_difference_m": ref_second}
+    print(f"received commands: {len(cmds)} frames, {gaps} counter gaps; largest increment {inc * 1e6:.1f} um "
+          f"({inc / ref_inc:.3f} x the single-rate loop's), second difference {second * 1e6:.1f} um ({second / ref_second:.2f} x)")
+    check(gaps == 0 and len(cmds) > 8 * 2048 - 100, "small: every command frame of the run received, in order")
+    check(inc <= 1.1 * ref_inc + lsb, "small: no step: largest increment within 1.1 x the single-rate loop's + 1 LSB")
+    check(second <= 2.0 * ref_second + 2 * lsb, "small: largest second difference within 2 x the single-rate loop's + 2 LSB")
 
     # 2. The instability delay, bisected.
     table5_hil.pulse_csv(a.work)
