@@ -6,13 +6,13 @@
 // Lifecycle (ros2_control style; every transition is a method, none happens behind the caller):
 //   configure()  any state but RUNNING -> IDLE. Builds the substructure from the story model and
 //                computes every coefficient; the only step that does real work before the test.
-//   arm(limit)   IDLE -> ARMED, after check_for_arming (integrity, model hash, dt, lambda);
+//   arm(limit)   IDLE -> ARMED, after check_for_arming (integrity, model hash, dt, lambda, rates);
 //                refused with the reason otherwise. With the interlock off no limit is needed.
 //   start()      ARMED -> RUNNING.
 //   tick(in)     RUNNING: integrate (every `substeps` ticks), generate the command, compensate,
-//                monitor. A protection trip latches
-//                TRIPPED(reason); finish() (the record ended) goes to COMPLETED. Both ramp the
-//                command to the safe position over ramp_time_s (half cosine, never a step).
+//                monitor. A protection trip latches TRIPPED(reason); finish() (the record
+//                ended) goes to COMPLETED. Both ramp the command to the safe position over
+//                ramp_time_s (half cosine, never a step).
 //                In IDLE / ARMED the command holds the safe position.
 //   stop()       RUNNING -> TRIPPED(operator_stop).
 //   fault(r)     RUNNING -> TRIPPED(r), for protections outside the controller (ControllerNode).
