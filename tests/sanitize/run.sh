@@ -20,8 +20,9 @@ export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
 # ActuatorNode, the CLI groups) over long delay sweeps, and takes over 10 minutes at -O0 under ASan.
 # Under TSan FaultMatrix is left out too: it is single-threaded (the loop of ActuatorNode, which
 # TSan does run, under 16 faults), so TSan has nothing to find there (it takes 134 s under ASan).
-# MultiRateAcceptance is left out for the same reason as RigEmulation: 36 rig-mode runs of the
-# loop that MultiRateLoop runs (sanitized) in its smoothness test.
-exclude='^unit\.(RigEmulation|MultiRateAcceptance)$'
-[ "$kind" = thread ] && exclude='^unit\.(RigEmulation|MultiRateAcceptance|FaultMatrix)$'
+# MultiRateAcceptance and MultiRateRig are left out for the same reason as RigEmulation: bisections
+# over rig-mode runs (215 + 109 s at -O0 under ASan) of the multi-rate loop and the lifted model that
+# MultiRateLoop and MultiRateAnalysis run, sanitized, without the emulated rig.
+exclude='^unit\.(RigEmulation|MultiRateAcceptance|MultiRateRig)$'
+[ "$kind" = thread ] && exclude='^unit\.(RigEmulation|MultiRateAcceptance|MultiRateRig|FaultMatrix)$'
 ctest --test-dir "$bin" -L unit -E "$exclude" --output-on-failure

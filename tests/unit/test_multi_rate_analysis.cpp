@@ -195,11 +195,14 @@ void check_rejects(F f, const char* field) {
 }  // namespace
 
 TEST_GROUP(MultiRateAnalysis){};
+// The lifted model against the rig-mode emulation (bisections over many emulated runs). A group of
+// its own so that the sanitizer builds can leave it out, as they leave out RigEmulation.
+TEST_GROUP(MultiRateRig){};
 
 // N = 1, L = 0 at dt = 1/2048 s: the rig emulation (the firmware controller) goes unstable where
 // the lifted model says. Measured: rig 6.235047 ms, lifted 6.235015 ms (+32 ns, the rig's RK4:
 // see RigConvergesToTheLiftedMap).
-TEST(MultiRateAnalysis, SingleRateTauCrIsWhereTheRigGoesUnstableAt1Over2048) {
+TEST(MultiRateRig, SingleRateTauCrIsWhereTheRigGoesUnstableAt1Over2048) {
   const auto stories = test::paper_2dof();
   const analysis::MultiRateCriticalDelay r = analysis::multi_rate_critical_delay(stories, loop_of(1, 3, 0));
   CHECK_TRUE(r.found && !r.unstable_without_delay);
@@ -215,7 +218,7 @@ TEST(MultiRateAnalysis, SingleRateTauCrIsWhereTheRigGoesUnstableAt1Over2048) {
 
 // The same at dt = 10/2048 s. Measured: rig 6.217519 ms, lifted 6.217058 ms (+0.46 us, the rig's
 // RK4 at sub-steps of 0.3 ms). Discrete-exact: 6.063574 ms, 0.153 ms lower.
-TEST(MultiRateAnalysis, SingleRateTauCrIsWhereTheRigGoesUnstableAt10Over2048) {
+TEST(MultiRateRig, SingleRateTauCrIsWhereTheRigGoesUnstableAt10Over2048) {
   const auto stories = test::paper_2dof();
   const double dt = 10 * kTick;
   const analysis::MultiRateCriticalDelay r = analysis::multi_rate_critical_delay(stories, loop_of(1, 3, 0, dt));
@@ -233,7 +236,7 @@ TEST(MultiRateAnalysis, SingleRateTauCrIsWhereTheRigGoesUnstableAt10Over2048) {
 // after it), first order in the sub-step. At dt = 10/2048 s and tau = tau_cr the rig's identified
 // growth per tick differs from log rho(Phi) by (measured) -1.22e-6, -4.78e-7, -4.5e-8 with
 // 16, 64, 256 sub-steps; bisected, the rig's tau_cr is +461 ns, +181 ns, +16.5 ns off.
-TEST(MultiRateAnalysis, RigConvergesToTheLiftedMap) {
+TEST(MultiRateRig, RigConvergesToTheLiftedMap) {
   const auto stories = test::paper_2dof();
   const double dt = 10 * kTick;
   const analysis::MultiRateCriticalDelay r = analysis::multi_rate_critical_delay(stories, loop_of(1, 3, 0, dt));
@@ -352,7 +355,7 @@ TEST(MultiRateAnalysis, LinearInterpolationIsTheSingleRateLoopAtTheIntegrationSt
 // and a two-storey specimen on two numerical floors. The rig's identified growth per tick at
 // tau_cr -+ 20 us against log rho(Phi). Measured: within 1.2e-9 per tick (the growth there is
 // -+0.4e-6 .. 2.6e-6 per tick).
-TEST(MultiRateAnalysis, OtherRigFramesAgreeWithTheRig) {
+TEST(MultiRateRig, OtherRigFramesAgreeWithTheRig) {
   struct Case {
     std::vector<model::Story> stories;
     int actuators, physical_floors;

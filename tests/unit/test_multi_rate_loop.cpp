@@ -203,38 +203,6 @@ TEST(MultiRateLoop, NoHeapWithATallFrame) {
   LONGS_EQUAL(0, allocations_of_a_tall_frame<fixed::Q31_32>());
 }
 
-// What the actuator receives (the rig emulation's commands) has no steps at the integration
-// boundaries: the largest increment and second difference of the commands at N = 10 against the
-// single-rate loop at the same tick (N = 1), and against holding each target for the block.
-TEST(MultiRateLoop, CommandsTheActuatorReceivesAreSmooth) {
-  const std::size_t from = 2048, to = 8 * 2048;  // skip the start, stop before the end ramp
-  const sim::RigRun single = rig_run(1, 3, 0, 0.002, 8.0, el_centro_like);
-  CHECK_TRUE(single.error.empty());
-  std::vector<double> ref;
-  for (const auto& c : single.command_m) ref.push_back(c(0));
-  const Smoothness s1 = smoothness(ref, from, to);
-  struct Case {
-    int order, latency;
-    double increment_bar, second_bar;
-  };
-  // Bars: the ratios measured (docs/theory.md §8) with headroom. Measured: increment 1.001 /
-  // 1.001 / 1.007 / 0.997, second difference 1.01 / 1.58 / 1.38 / 9.71; the hold 9.98 and 780.
-  for (const Case& k : {Case{3, 0, 1.1, 1.5}, Case{3, 5, 1.1, 2.5}, Case{2, 0, 1.1, 2.0}, Case{1, 0, 1.1, 15.0}}) {
-    const sim::RigRun r = rig_run(10, k.order, k.latency, 0.002, 8.0, el_centro_like);
-    CHECK_TRUE(r.error.empty());
-    CHECK_TRUE(r.final_state == control::State::completed);
-    std::vector<double> c, hold;
-    for (const auto& v : r.command_m) c.push_back(v(0));
-    // The same targets held over each block: what a loop without the generator would send.
-    for (std::size_t i = 0; i < c.size(); ++i) hold.push_back(c[std::min(c.size() - 1, i - i % 10 + 9)]);
-    const Smoothness s = smoothness(c, from, to), h = smoothness(hold, from, to);
-    CHECK_TEXT(s.increment <= k.increment_bar * s1.increment, "increment");
-    CHECK_TEXT(s.second <= k.second_bar * s1.second, "second difference");
-    CHECK_TRUE(h.increment > 5.0 * s1.increment);  // a hold fails the bars by far
-    CHECK_TRUE(h.second > 100.0 * s1.second);
-  }
-}
-
 // --- Acceptance (issue 7, point 4): the paper 2-DOF model, dt = 1/2048 s, Delta t = 10/2048 s ---
 
 namespace {
@@ -350,5 +318,37 @@ TEST(MultiRateAcceptance, TheInterlockWithAMultiRateLimit) {
     STRCMP_EQUAL("delay_limit", r.summary["trip_reason"].get<std::string>().c_str());
     for (std::size_t j = 0; j < 2; ++j)
       CHECK_TRUE(r.summary["peak_abs_disp_m"][j].get<double>() <= 1.5 * r.summary["no_delay_peak_abs_disp_m"][j].get<double>());
+  }
+}
+
+// What the actuator receives (the rig emulation's commands) has no steps at the integration
+// boundaries: the largest increment and second difference of the commands at N = 10 against the
+// single-rate loop at the same tick (N = 1), and against holding each target for the block.
+TEST(MultiRateAcceptance, CommandsTheActuatorReceivesAreSmooth) {
+  const std::size_t from = 2048, to = 8 * 2048;  // skip the start, stop before the end ramp
+  const sim::RigRun single = rig_run(1, 3, 0, 0.002, 8.0, el_centro_like);
+  CHECK_TRUE(single.error.empty());
+  std::vector<double> ref;
+  for (const auto& c : single.command_m) ref.push_back(c(0));
+  const Smoothness s1 = smoothness(ref, from, to);
+  struct Case {
+    int order, latency;
+    double increment_bar, second_bar;
+  };
+  // Bars: the ratios measured (docs/theory.md §8) with headroom. Measured: increment 1.001 /
+  // 1.001 / 1.007 / 0.997, second difference 1.01 / 1.58 / 1.38 / 9.71; the hold 9.98 and 780.
+  for (const Case& k : {Case{3, 0, 1.1, 1.5}, Case{3, 5, 1.1, 2.5}, Case{2, 0, 1.1, 2.0}, Case{1, 0, 1.1, 15.0}}) {
+    const sim::RigRun r = rig_run(10, k.order, k.latency, 0.002, 8.0, el_centro_like);
+    CHECK_TRUE(r.error.empty());
+    CHECK_TRUE(r.final_state == control::State::completed);
+    std::vector<double> c, hold;
+    for (const auto& v : r.command_m) c.push_back(v(0));
+    // The same targets held over each block: what a loop without the generator would send.
+    for (std::size_t i = 0; i < c.size(); ++i) hold.push_back(c[std::min(c.size() - 1, i - i % 10 + 9)]);
+    const Smoothness s = smoothness(c, from, to), h = smoothness(hold, from, to);
+    CHECK_TEXT(s.increment <= k.increment_bar * s1.increment, "increment");
+    CHECK_TEXT(s.second <= k.second_bar * s1.second, "second difference");
+    CHECK_TRUE(h.increment > 5.0 * s1.increment);  // a hold fails the bars by far
+    CHECK_TRUE(h.second > 100.0 * s1.second);
   }
 }
