@@ -104,8 +104,11 @@ set_tests_properties(cross.example_multi_rate_limit_is_current PROPERTIES LABELS
 add_test(NAME cross.aarch64_build
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/aarch64_build.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/aarch64")
 set_tests_properties(cross.aarch64_build PROPERTIES LABELS cross TIMEOUT 1800 FIXTURES_SETUP aarch64)
+# The multi-rate groups' bisections over rig-mode runs (MultiRateAcceptance, MultiRateRig) are left
+# out: under user-mode emulation they take about 5 minutes of CI's 90, and MultiRateLoop and
+# MultiRateAnalysis run the same multi-rate controller and lifted model on aarch64.
 add_test(NAME cross.aarch64_unit
-  COMMAND ctest --test-dir "${CMAKE_CURRENT_BINARY_DIR}/aarch64" -L unit --output-on-failure)
+  COMMAND ctest --test-dir "${CMAKE_CURRENT_BINARY_DIR}/aarch64" -L unit -E "^unit[.](MultiRateAcceptance|MultiRateRig)$" --output-on-failure)
 set_tests_properties(cross.aarch64_unit PROPERTIES LABELS cross TIMEOUT 1800 FIXTURES_REQUIRED aarch64)
 add_test(NAME cross.aarch64_agrees_with_host
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/aarch64_agrees_with_host.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_BINARY_DIR}"
