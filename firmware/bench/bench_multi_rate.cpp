@@ -14,7 +14,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <vector>
 
 #include "rths/control/controller.hpp"
 #include "uniform_frame.hpp"
@@ -22,6 +21,8 @@
 namespace {
 
 using namespace rths;
+
+constexpr long kMaxBlocks = 50000;
 
 struct Cost {
   double worst_ns = 0.0, mean_ns = 0.0;
@@ -38,8 +39,9 @@ Cost run_case(int substeps, int latency, long blocks) {
   if (ctl.arm(nullptr) != control::ArmStatus::ok || !ctl.start()) std::abort();
   control::TickInput<1> in;
   double x = 0.0, sink = 0.0;
-  std::vector<std::vector<double>> per_tick(static_cast<std::size_t>(substeps));
-  for (auto& v : per_tick) v.reserve(static_cast<std::size_t>(blocks));
+  // Fixed storage, like the firmware's (no heap in this tree): tick j of block b at times[j][b].
+  static std::array<std::array<double, kMaxBlocks>, 10> times;
+  if (substeps > static_cast<int>(times.size())) std::abort();
   double total = 0.0;
   for (long b = 0; b < blocks; ++b) {
     for (int j = 0; j < substeps; ++j) {
@@ -50,7 +52,7 @@ Cost run_case(int substeps, int latency, long blocks) {
       const auto t0 = std::chrono::steady_clock::now();
       const auto out = ctl.tick(in);
       const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-      per_tick[static_cast<std::size_t>(j)].push_back(ns);
+      times[static_cast<std::size_t>(j)][static_cast<std::size_t>(b)] = ns;
       total += ns;
       x = out.command_m(0);
       sink += x;
@@ -59,10 +61,11 @@ Cost run_case(int substeps, int latency, long blocks) {
   if (ctl.state() != control::State::running || sink == 12345.0) std::abort();
   ctl.stop();  // TRIPPED(operator_stop): the next case may configure it again
   Cost c;
-  for (auto& v : per_tick) {
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    c.worst_ns = std::max(c.worst_ns, v[v.size() / 2]);
-    if (std::getenv("RTHS_BENCH_VERBOSE")) std::fprintf(stderr, "N=%d L=%d tick median %.0f\n", N, latency, v[v.size() / 2]);
+  for (int j = 0; j < substeps; ++j) {
+    double* v = times[static_cast<std::size_t>(j)].data();
+    std::nth_element(v, v + blocks / 2, v + blocks);
+    c.worst_ns = std::max(c.worst_ns, v[blocks / 2]);
+    if (std::getenv("RTHS_BENCH_VERBOSE")) std::fprintf(stderr, "N=%d L=%d tick %d median %.0f\n", N, latency, j, v[blocks / 2]);
   }
   c.mean_ns = total / static_cast<double>(blocks * substeps);
   return c;
@@ -86,7 +89,7 @@ void row(const char* scalar, long blocks) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const long blocks = argc > 1 ? std::atol(argv[1]) : 20000;
+  const long blocks = std::clamp(argc > 1 ? std::atol(argv[1]) : 20000L, 1L, kMaxBlocks);
   std::printf("multi-rate controller tick, one actuator, adaptive compensation, %ld blocks per case\n", blocks);
   std::printf("worst tick of the block [ns] (median over blocks); N > 1: whole step / spread step / spread mean\n");
   std::printf("| DOFs | scalar | N = 1 | N = 5 | N = 10 |\n|---|---|---|---|---|\n");
