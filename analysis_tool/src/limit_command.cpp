@@ -66,8 +66,7 @@ LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, in
 }
 
 LimitBuild build_multi_rate_limit(const FrameModel& model, const MultiRateLoop& loop, double margin_s) {
-  validate(loop);
-  const MultiRateCriticalDelay r = multi_rate_critical_delay(model.stories, loop);
+  const MultiRateCriticalDelay r = multi_rate_critical_delay(model.stories, loop);  // validates the loop
   const double step = loop.tick_s * loop.substeps;
   if (r.unstable_without_delay)
     throw LimitBuildError("the multi-rate loop is unstable without any delay (tick " + std::to_string(loop.tick_s) +
@@ -94,9 +93,10 @@ LimitBuild build_multi_rate_limit(const FrameModel& model, const MultiRateLoop& 
   a.omega_cr_rad_s = r.omega_cr_rad_s;
   a.margin_s = margin_s;
   a.dt_s = loop.tick_s;
-  a.substeps = static_cast<std::uint16_t>(loop.substeps);
-  a.command_order = static_cast<std::uint8_t>(loop.substeps > 1 ? loop.command_order : 0);
-  a.target_latency_ticks = static_cast<std::uint8_t>(loop.target_latency_ticks);
+  const limit::LoopRates rates = limit::loop_rates(loop.substeps, loop.command_order, loop.target_latency_ticks);
+  a.substeps = rates.substeps;
+  a.command_order = rates.command_order;
+  a.target_latency_ticks = rates.target_latency_ticks;
   limit::seal(a);
 
   b.provenance["model_source"] = model.source;

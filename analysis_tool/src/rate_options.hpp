@@ -11,7 +11,6 @@
 
 #include "rths/control/command_generator.hpp"
 #include "rths/control/controller.hpp"
-#include "rths/limit/limit_artifact.hpp"
 
 namespace rths::analysis {
 
@@ -19,12 +18,6 @@ struct RateOptions {
   int substeps = 1;
   int command_order = 3;
   int target_latency_ticks = 0;
-
-  // The rates as the limit artifact and the controller record them (order 0 at single rate).
-  limit::LoopRates rates() const {
-    return {static_cast<std::uint16_t>(substeps), static_cast<std::uint8_t>(substeps > 1 ? command_order : 0),
-            static_cast<std::uint8_t>(target_latency_ticks)};
-  }
 };
 
 inline void add_rate_options(CLI::App& app, RateOptions& o) {

@@ -269,8 +269,7 @@ class Controller {
   const CommandGenerator<R, Scalar>& command_generator() const { return generator_; }
   // The loop's rates as the limit artifact records them.
   limit::LoopRates loop_rates() const {
-    return {static_cast<std::uint16_t>(cfg_.substeps), static_cast<std::uint8_t>(cfg_.substeps > 1 ? cfg_.command_order : 0),
-            static_cast<std::uint8_t>(cfg_.target_latency_ticks)};
+    return limit::loop_rates(cfg_.substeps, cfg_.command_order, cfg_.target_latency_ticks);
   }
   VecR last_target() const { return last_target_; }
   BuildResult build_result() const { return build_result_; }

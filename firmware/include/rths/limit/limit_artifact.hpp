@@ -42,6 +42,13 @@ struct LoopRates {
   constexpr bool operator==(const LoopRates&) const = default;
 };
 
+// A loop's rates as an artifact records them: the command order is 0 at single rate, where no
+// generator runs. Preconditions: the values are in range (the controller or the CLI checked them).
+constexpr LoopRates loop_rates(int substeps, int command_order, int target_latency_ticks) {
+  return {static_cast<std::uint16_t>(substeps), static_cast<std::uint8_t>(substeps > 1 ? command_order : 0),
+          static_cast<std::uint8_t>(target_latency_ticks)};
+}
+
 // Highest Pade order the analysis tool uses for the delay approximation.
 inline constexpr std::uint8_t kMaxPadeOrder = 6;
 
