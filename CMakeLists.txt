@@ -27,31 +27,40 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
   set(RTHS_BUILD_BENCHMARKS OFF)
 endif()
 
-# Fuzz build (tests/fuzz/README.md): clang's libFuzzer targets fuzz_*, everything compiled with
-# AddressSanitizer and UndefinedBehaviorSanitizer. Only the targets and their libraries are built
-# (cmake --build DIR --target fuzz_targets).
+# The firmware's build checks on a host build: its sources compiled as the microcontroller compiles
+# them (no exceptions, no RTTI, Eigen forbidden to allocate), and the bare-metal example's host
+# build (the reference its image is compared with).
+# The secondary trees of the test gate (sanitizers, aarch64) leave them out: the host tree has them.
+option(RTHS_BUILD_CHECKS "Build the firmware's build checks and the bare-metal example's host build" ON)
+
+# Sanitizer builds (tests/sanitize/run.sh): everything compiled with -fsanitize=RTHS_SANITIZE,
+# "address,undefined" or "thread". -g1: line tables for the reports' stack traces, without the full
+# debug information that doubles the objects and the link time.
+set(RTHS_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread (empty: none)")
+
+# Fuzz targets (tests/fuzz/README.md): clang's libFuzzer targets fuzz_*, in the ASan + UBSan tree
+# (RTHS_SANITIZE is address,undefined unless set). The libraries get libFuzzer's coverage
+# instrumentation (-fsanitize=fuzzer-no-link); the unit tests of the same tree link them as usual.
 option(RTHS_FUZZ "Build the libFuzzer targets fuzz_* (clang; ASan and UBSan)" OFF)
 if(RTHS_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "RTHS_FUZZ=ON needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  set(RTHS_BUILD_TESTS OFF)
+  if(NOT RTHS_SANITIZE)
+    set(RTHS_SANITIZE address,undefined)
+  elseif(NOT RTHS_SANITIZE MATCHES "address")
+    message(FATAL_ERROR "RTHS_FUZZ=ON runs under AddressSanitizer: RTHS_SANITIZE is '${RTHS_SANITIZE}'")
+  endif()
   set(RTHS_BUILD_BENCHMARKS OFF)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fsanitize=fuzzer-no-link
-                      -fno-omit-frame-pointer -g)
-  add_link_options(-fsanitize=address,undefined)
 endif()
-
-# Sanitizer builds (tests/sanitize/run.sh; CI runs the unit tests under both): everything,
-# programs included, compiled with -fsanitize=RTHS_SANITIZE, e.g. "address,undefined" or "thread".
-set(RTHS_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread (empty: none)")
 if(RTHS_SANITIZE)
-  add_compile_options(-fsanitize=${RTHS_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=${RTHS_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=${RTHS_SANITIZE})
 endif()
 
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
+include(cmake/PrecompiledHeaders.cmake)
 
 add_subdirectory(hal)
 add_subdirectory(firmware)
@@ -61,6 +70,9 @@ if(NOT RTHS_BARE_METAL)
 endif()
 
 if(RTHS_FUZZ)
+  foreach(lib rths_firmware rths_hal_candump rths_hal_linux rths_analysis rths_sim)
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
   add_subdirectory(tests/fuzz)
 endif()
 

@@ -7,9 +7,11 @@ target_include_directories(rths_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rths_analysis
   PUBLIC rths_firmware Eigen3::Eigen nlohmann_json::nlohmann_json rths_tomlplusplus
   PRIVATE rths_warnings)
+rths_precompile_headers(rths_analysis <Eigen/Dense> <nlohmann/json.hpp>)
 
 add_executable(rths-analyze src/main.cpp)
 target_link_libraries(rths-analyze PRIVATE rths_analysis CLI11::CLI11 rths_warnings)
+rths_precompile_headers(rths-analyze <Eigen/Dense> <nlohmann/json.hpp>)
 install(TARGETS rths-analyze RUNTIME DESTINATION bin)
 
 if(RTHS_BUILD_BENCHMARKS)

@@ -4,7 +4,8 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake ninja-build pkg-config
+  ccache                 # scripts/test.sh: compiler cache, so a fresh clone rebuilds only what changed
   libeigen3-dev          # Eigen 3.4: all linear algebra
   cpputest               # unit-test framework (driven by ctest)
   libtomlplusplus-dev    # model files (TOML)

@@ -1,12 +1,34 @@
 #!/usr/bin/env bash
-# Every test, from a fresh Debian 12 machine (as root): install, build with warnings as errors,
-# run every test through ctest but the 10-minute soak (label soak: about 17 min of wall time here,
-# more than CI's budget leaves; run it with `ctest --test-dir build-test -L soak`).
-# .ci/run runs exactly this.
+# Every test, from a fresh Debian 12 machine (as root): install, build with warnings as errors, run
+# every test through ctest, two at a time, but the 10-minute soak (label soak: about 17 min of wall
+# time here; run it with `ctest --test-dir build-test -L soak`). .ci/run runs exactly this.
+#   bash scripts/test.sh           the whole gate (tree build-test)
+#   bash scripts/test.sh --quick   everyday work: the unit tests alone (label unit), in an -O1 tree
+#                                  with Eigen's assertions on and no benchmarks (tree build-quick)
+# ctest's own summary closes the run; docs/validation.md has the time per label.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+jobs="$(nproc)"
 
 bash scripts/setup.sh
-cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DRTHS_WERROR=ON >/dev/null
-cmake --build build-test -j"$(nproc)"
-ctest --test-dir build-test --output-on-failure -LE soak
+# ccache, when installed (setup.sh installs it), for every tree, the nested ones too (CMake reads
+# CMAKE_CXX_COMPILER_LAUNCHER from the environment). Paths under the checkout are hashed relative
+# to it, so a clone in another folder hits what an earlier clone compiled.
+if command -v ccache >/dev/null; then
+  export CMAKE_CXX_COMPILER_LAUNCHER=ccache
+  export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
+  export CCACHE_SLOPPINESS=include_file_mtime,include_file_ctime,time_macros
+fi
+
+if [ "${1:-}" = --quick ]; then
+  cmake -S . -B build-quick -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 -DRTHS_WERROR=ON \
+    -DRTHS_BUILD_BENCHMARKS=OFF -DRTHS_BUILD_CHECKS=OFF -DRTHS_HIL=OFF >/dev/null
+  cmake --build build-quick -j"$jobs"
+  exec ctest --test-dir build-quick --output-on-failure -L '^unit$' -j"$jobs"
+fi
+[ $# -eq 0 ] || { echo "usage: bash scripts/test.sh [--quick]" >&2; exit 2; }
+cmake -S . -B build-test -G Ninja -DCMAKE_BUILD_TYPE=Release -DRTHS_WERROR=ON >/dev/null
+cmake --build build-test -j"$jobs"
+# The long tests (the sanitizer, fuzz and cross trees' builds, the HIL VMs) carry a COST, so ctest
+# starts them first; a build inside a test uses both cores, a HIL VM one.
+ctest --test-dir build-test --output-on-failure -LE soak -j"$jobs"

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "rths/control/command_generator.hpp"
-#include "rths/control/controller.hpp"
+#include "rths/control/controller_config.hpp"
 
 namespace rths::analysis {
 

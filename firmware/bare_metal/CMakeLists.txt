@@ -1,7 +1,7 @@
 # The bare-metal example: the controller firmware ticking over a CAN controller's registers on a
 # recorded ground motion. On the cortex-m4 preset: an image for qemu-system-arm -M mps2-an386;
 # on the host: the same program with Scalar = double, the reference the image is compared with.
-set(RTHS_EXAMPLE_RECORD "${PROJECT_SOURCE_DIR}/../shared/data/ground_motions/elcentro_1940_ns_chopra.csv"
+set(RTHS_EXAMPLE_RECORD "${PROJECT_SOURCE_DIR}/data/ground_motions/elcentro_1940_ns_chopra.csv"
     CACHE FILEPATH "Ground-motion CSV (time_s,accel_g) embedded in the bare-metal example")
 if(NOT EXISTS "${RTHS_EXAMPLE_RECORD}")
   message(FATAL_ERROR "RTHS_EXAMPLE_RECORD: no ground-motion record at ${RTHS_EXAMPLE_RECORD}")

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "rths/control/controller.hpp"
+#include "rths/control/controller_config.hpp"
 
 namespace rths::sim {
 

@@ -1,129 +1,23 @@
 #include "rig_emulator.hpp"
 
-#include <cmath>
-#include <memory>
-
-#include "rths/fixed/q_format_eigen.hpp"
-#include "servo_actuator.hpp"
-#include "specimen.hpp"
+#include "rig_loop.hpp"
 
 namespace rths::sim {
-namespace {
-
-using model::Substructure;
-
-template <int N, int R, typename Scalar>
-RigRun run(const std::vector<model::Story>& stories, const RigOptions& opt) {
-  RigRun out;
-  out.dt_s = opt.dt_s;
-  out.numerical_floors = N;
-  out.actuators = R;
-  auto ctl = std::make_unique<control::Controller<N, R, Scalar>>();
-  const auto cs = ctl->configure(stories.data(), stories.size(), opt.dt_s, opt.lambda, opt.controller);
-  if (cs != control::ConfigureStatus::ok) {
-    out.error = std::string("controller configuration failed: ") +
-                (cs == control::ConfigureStatus::bad_model ? control::describe(ctl->build_result())
-                 : cs == control::ConfigureStatus::bad_substructure ? control::describe(ctl->configure_result())
-                                                                     : "bad controller settings");
-    return out;
-  }
-  const control::ArmStatus as = ctl->arm(opt.limit);
-  if (as != control::ArmStatus::ok) {
-    out.error = std::string("refused to arm: ") + control::describe(as) +
-                (as == control::ArmStatus::artifact_rejected ? std::string(": ") + limit::describe(ctl->last_arm_check()) : "");
-    return out;
-  }
-  ctl->start();
-  Specimen specimen(stories);
-  out.physical_floors = specimen.physical_floors();
-  ServoActuator act(R, opt.dt_s, opt.actuator);
-  // The table reproduces its reference late too: the specimen feels ag(t - tau(t)).
-  auto ground_on_table = [&](double t) {
-    const double s = t - act.delay_at(t);
-    return s < 0.0 ? 0.0 : opt.ground(s);
-  };
-  auto positions = [&](double t, Eigen::VectorXd& u, Eigen::VectorXd& du) { act.position(t, u, du); };
-
-  const long ticks = std::lround(opt.duration_s / opt.dt_s) + std::lround((opt.controller.ramp_time_s + 0.05) / opt.dt_s);
-  const long finish_tick = std::lround(opt.duration_s / opt.dt_s);
-  for (long k = 0; k <= ticks; ++k) {
-    const double t = static_cast<double>(k) * opt.dt_s;
-    Eigen::VectorXd u, du;
-    positions(t, u, du);
-    const Eigen::VectorXd f = specimen.forces(u, du);
-    control::TickInput<R> in;
-    for (int j = 0; j < R; ++j) in.measured_displacement_m(j) = u(j), in.measured_force_N(j) = f(j);
-    in.ground_accel_mps2 = opt.ground(t);
-    if (k == finish_tick) ctl->finish();
-    const control::TickOutput<R> o = ctl->tick(in);
-
-    out.time_s.push_back(t);
-    out.ground_accel_mps2.push_back(in.ground_accel_mps2);
-    Eigen::VectorXd num(N);
-    for (int i = 0; i < N; ++i) num(i) = control::as_double(ctl->substructure().displacement()(i));
-    out.numerical_m.push_back(num);
-    out.physical_m.push_back(specimen.displacement());
-    out.target_m.push_back(ctl->last_target());
-    out.command_m.push_back(o.command_m);
-    out.measured_m.push_back(u);
-    out.force_N.push_back(f);
-    out.residual_delay_s.push_back(ctl->residual_delay_s());
-
-    act.command(t, o.command_m);
-    const double h = opt.dt_s / opt.substeps;
-    for (int s = 0; s < opt.substeps; ++s) {
-      const double ts = t + s * h;
-      act.advance(ts, h);  // the actuator dynamics advance with the specimen
-      specimen.step(ts, h, positions, ground_on_table);
-    }
-  }
-  out.final_state = ctl->state();
-  out.trip_reason = ctl->trip_reason();
-  if (ctl->state() == control::State::tripped) out.trip_time_s = ctl->trip_time_s();
-  return out;
-}
-
-template <int N, int R>
-RigRun run_scalar(const std::vector<model::Story>& stories, const RigOptions& opt) {
-  switch (opt.scalar) {
-    case ControllerScalar::float32: return run<N, R, float>(stories, opt);
-    case ControllerScalar::fixed_q31_32: return run<N, R, fixed::Q31_32>(stories, opt);
-    case ControllerScalar::float64: break;
-  }
-  return run<N, R, double>(stories, opt);
-}
-
-}  // namespace
 
 RigRun run_rig_mode(const std::vector<model::Story>& stories, const RigOptions& opt) {
+  using model::Substructure;
   int n = 0, r = 0;
   for (std::size_t i = 0; i < stories.size(); ++i) {
     if (stories[i].floor == Substructure::numerical) ++n;
     const bool below = i > 0 && stories[i - 1].floor == Substructure::numerical;
     if (stories[i].story == Substructure::physical && (below || stories[i].floor == Substructure::numerical)) ++r;
   }
-  // The controller is a template on the numerical DOFs and actuators, as on the rig; the host
-  // instantiates the sizes a lab is likely to run.
-  if (r == 1) {
-    switch (n) {
-      case 1: return run_scalar<1, 1>(stories, opt);
-      case 2: return run_scalar<2, 1>(stories, opt);
-      case 3: return run_scalar<3, 1>(stories, opt);
-      case 4: return run_scalar<4, 1>(stories, opt);
-      case 5: return run_scalar<5, 1>(stories, opt);
-      default: break;
-    }
-  } else if (r == 2) {
-    switch (n) {
-      case 2: return run_scalar<2, 2>(stories, opt);
-      case 3: return run_scalar<3, 2>(stories, opt);
-      default: break;
-    }
+  switch (opt.scalar) {
+    case ControllerScalar::float32: return rig_loop::run_sized<float>(n, r, stories, opt);
+    case ControllerScalar::fixed_q31_32: return rig_loop::run_sized<fixed::Q31_32>(n, r, stories, opt);
+    case ControllerScalar::float64: break;
   }
-  RigRun out;
-  out.error = "rig mode is built for 1-5 numerical floors with one actuator, or 2-3 with two (this model: " +
-              std::to_string(n) + " numerical floors, " + std::to_string(r) + " actuators)";
-  return out;
+  return rig_loop::run_sized<double>(n, r, stories, opt);
 }
 
 }  // namespace rths::sim

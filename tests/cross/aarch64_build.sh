@@ -6,11 +6,14 @@
 set -euo pipefail
 src="$1" bin="$2"
 rm -rf "$bin"
-cmake -S "$src" -B "$bin" --toolchain "$src/cmake/toolchains/aarch64-linux-gnu.cmake" \
-  -DCMAKE_BUILD_TYPE=Release -DRTHS_WERROR=ON >/dev/null
-cmake --build "$bin" -j2
+# The programs and the unit tests: the benchmarks and the firmware's build checks are the host
+# tree's (the benchmarks are run on the rig computer itself, from its own build).
+cmake -S "$src" -B "$bin" -G Ninja --toolchain "$src/cmake/toolchains/aarch64-linux-gnu.cmake" \
+  -DCMAKE_BUILD_TYPE=Release -DRTHS_WERROR=ON -DRTHS_BUILD_BENCHMARKS=OFF -DRTHS_BUILD_CHECKS=OFF >/dev/null
+cmake --build "$bin" -j"$(nproc)"
 programs=(host_sim/rths-controller host_sim/rths-actuator host_sim/rths-log host_sim/rths-sim
-          analysis_tool/rths-analyze tests/rths_unit_tests)
+          analysis_tool/rths-analyze tests/rths_firmware_tests tests/rths_hal_tests tests/rths_analysis_tests
+          tests/rths_host_tests)
 fail=0
 for p in "${programs[@]}"; do
   machine=$(LC_ALL=C readelf -h "$bin/$p" | sed -n 's/^ *Machine: *//p')

@@ -9,9 +9,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from check_paper_hil import first_time, log_counts, sent_before, unrevealed_gap  # noqa: E402
-
-COMMAND_ID, FEEDBACK_ID = 0x100, 0x101
+from hil_common import COMMAND_ID, FEEDBACK_ID, Checks, LogCounts, first_time, sent_before, unrevealed_gap  # noqa: E402
 
 # case: (controller state, trip reason or None)
 EXPECTED = {
@@ -38,10 +36,7 @@ def main():
     failures = []
 
     for case in a.cases:
-        def check(ok, what):
-            print(f"  {'ok  ' if ok else 'FAIL'} {what}")
-            if not ok:
-                failures.append(f"{case}: {what}")
+        check = Checks(prefix="  ", context=f"{case}: ")
 
         print(f"{case}:")
         try:
@@ -51,6 +46,7 @@ def main():
                 act = json.load(f)
         except (OSError, ValueError) as e:
             check(False, f"summaries readable ({e})")
+            failures += check.failures
             continue
         state, reason = EXPECTED[case]
         fb = ctl["feedback"]
@@ -105,17 +101,17 @@ def main():
         # The logs: every frame one program sent, the other received (but for one in flight at the end).
         # The controller starts sending (IDLE commands) while the node may still be opening its
         # socket: the commands before the node's first reception are counted as "before it listened".
-        c, cbad = log_counts(f"{a.out}/{case}.controller.log")
-        n, nbad = log_counts(f"{a.out}/{case}.actuator.log")
-        check(cbad == 0 and nbad == 0, "both logs parse as candump -L")
+        c, n = LogCounts(f"{a.out}/{case}.controller.log"), LogCounts(f"{a.out}/{case}.actuator.log")
+        check(c.bad == 0 and n.bad == 0, "both logs parse as candump -L")
         early = sent_before(f"{a.out}/{case}.controller.log", COMMAND_ID, first_time(f"{a.out}/{case}.actuator.log", COMMAND_ID, "R"))
         for frame_id, sender, receiver, before in ((COMMAND_ID, c, n, early), (FEEDBACK_ID, n, c, 0)):
-            sent, got = sender.get(("T", frame_id), 0), receiver.get(("R", frame_id), 0)
+            sent, got = sender.counts.get(("T", frame_id), 0), receiver.counts.get(("R", frame_id), 0)
             check(sent > 0 and 0 <= sent - before - got <= 1,
                   f"0x{frame_id:03X}: {sent} sent, {got} received" + (f", {before} before the node listened" if before else ""))
         check(sent == act["feedback_sent"] + (act.get("feedback_duplicated") or 0), "the node's log has every feedback frame it counted")
         check(ctl["log"]["dropped"] == 0 and act["log"]["dropped"] == 0 and ctl["log"]["failed"] == 0 and act["log"]["failed"] == 0,
               "no log record lost")
+        failures += check.failures
 
     print("FAILED: " + "; ".join(failures) if failures else f"all {len(a.cases)} fault cases as documented")
     return 1 if failures else 0

@@ -3,10 +3,12 @@
 failed check."""
 import argparse
 import csv
-import json
 import math
-import re
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from hil_common import COMMAND_ID, FEEDBACK_ID, Checks, LogCounts, first_time, load_json, sent_before, unrevealed_gap  # noqa: E402
 
 
 def read_csv(path, col):
@@ -18,48 +20,6 @@ def read_csv(path, col):
     return t, x
 
 
-def log_counts(path):
-    """Frames per (direction, id) in a candump -L log with directions (' R' / ' T')."""
-    counts = {}
-    pat = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-Fa-f]+)#(#?)([0-9A-Fa-f]*)(?: ([RT]))?$")
-    bad = 0
-    with open(path) as f:
-        for line in f:
-            line = line.rstrip("\n")
-            if not line.startswith("("):
-                continue
-            m = pat.match(line)
-            if not m:
-                bad += 1
-                continue
-            key = (m.group(6) or "?", int(m.group(3), 16))
-            counts[key] = counts.get(key, 0) + 1
-    return counts, bad
-
-
-def frames(path, frame_id, direction):
-    """Timestamps of the frames with this identifier and direction in a candump -L log."""
-    tag = f" {frame_id:03X}#"
-    with open(path) as f:
-        for line in f:
-            if tag in line and line.rstrip().endswith(" " + direction):
-                yield float(line[1:line.index(")")])
-
-
-def first_time(path, frame_id, direction):
-    return next(frames(path, frame_id, direction), float("inf"))
-
-
-def sent_before(path, frame_id, t):
-    return sum(1 for ts in frames(path, frame_id, "T") if ts < t)
-
-
-def unrevealed_gap(act, fb):
-    """Feedback frames the node meant to send after the last one the controller received (dropped,
-    corrupted, or in flight when it stopped): no later frame revealed them to the sequence check."""
-    return (act["next_feedback_counter"] - 1 - fb["last_counter"]) % 16
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", required=True)
@@ -68,15 +28,9 @@ def main():
     ap.add_argument("--rig0", required=True)
     ap.add_argument("--duration", type=float, required=True)
     a = ap.parse_args()
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
-
-    ctl = json.load(open(f"{a.out}/controller.json"))
-    act = json.load(open(f"{a.out}/actuator.json"))
+    check = Checks()
+    ctl = load_json(f"{a.out}/controller.json")
+    act = load_json(f"{a.out}/actuator.json")
     t_h, x_h = read_csv(f"{a.out}/controller.csv", "x1_m")
     t_r, x_r = read_csv(a.rig, "x1_m")
     t_0, x_0 = read_csv(a.rig0, "x1_m")
@@ -134,18 +88,17 @@ def main():
         check(gap >= end_gap and (gap - end_gap) % 16 == 0 and gap - end_gap <= 16 * (act["feedback_silenced"] // 16),
               "the sequence numbers account for every feedback frame")
     # The logs: every frame one node sent, the other received (but for one in flight at the end).
-    c, cbad = log_counts(f"{a.out}/controller.log")
-    n, nbad = log_counts(f"{a.out}/actuator.log")
-    check(cbad == 0 and nbad == 0, "both logs parse as candump -L")
+    c, n = LogCounts(f"{a.out}/controller.log"), LogCounts(f"{a.out}/actuator.log")
+    check(c.bad == 0 and n.bad == 0, "both logs parse as candump -L")
     # The controller's first commands may go out before the node's socket is open: they are the
     # ones logged before the node's first reception.
-    early = sent_before(f"{a.out}/controller.log", 0x100, first_time(f"{a.out}/actuator.log", 0x100, "R"))
-    for frame_id, sender, receiver, before in ((0x100, c, n, early), (0x101, n, c, 0)):
-        sent, got = sender.get(("T", frame_id), 0), receiver.get(("R", frame_id), 0)
+    early = sent_before(f"{a.out}/controller.log", COMMAND_ID, first_time(f"{a.out}/actuator.log", COMMAND_ID, "R"))
+    for frame_id, sender, receiver, before in ((COMMAND_ID, c, n, early), (FEEDBACK_ID, n, c, 0)):
+        sent, got = sender.counts.get(("T", frame_id), 0), receiver.counts.get(("R", frame_id), 0)
         print(f"0x{frame_id:03X}: {sent} sent, {got} received, {before} before the node listened")
         check(sent > 0 and 0 <= sent - before - got <= 1, f"log of 0x{frame_id:03X} complete")
     check(ctl["log"]["dropped"] == 0 and act["log"]["dropped"] == 0, "no log record lost")
-    return 1 if failures else 0
+    return check.exit_code()
 
 
 if __name__ == "__main__":

@@ -4,37 +4,13 @@ record with no deadline miss, neither log lost or failed a record, and the two c
 account for every frame (each streamed line by line: about 2.5 M lines each). Prints the figures;
 exit 1 on a failed check."""
 import argparse
-import json
-import re
+import os
 import sys
 
-COMMAND, FEEDBACK = 0x100, 0x101
-LINE = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-Fa-f]+)#(#?)([0-9A-Fa-f]*) ([RT])$")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from hil_common import COMMAND_ID, FEEDBACK_ID, Checks, LogCounts, load_json  # noqa: E402
 
-
-def log_counts(path, cut=None):
-    """Frames per (direction, id), comment lines, malformed lines, the first and last timestamps, and
-    the last T timestamp. With cut, also the T frames per id stamped after cut (late)."""
-    counts, late, comments, bad, first, last, last_t = {}, {}, 0, 0, None, None, None
-    with open(path) as f:
-        for line in f:
-            if not line.startswith("("):
-                comments += 1
-                continue
-            m = LINE.match(line.rstrip("\n"))
-            if not m:
-                bad += 1
-                continue
-            key = (m.group(6), int(m.group(3), 16))
-            counts[key] = counts.get(key, 0) + 1
-            t = float(m.group(1))
-            first = t if first is None else first
-            last = t
-            if key[0] == "T":
-                last_t = t
-                if cut is not None and t > cut:
-                    late[key[1]] = late.get(key[1], 0) + 1
-    return counts, late, comments, bad, first, last, last_t
+COMMAND, FEEDBACK = COMMAND_ID, FEEDBACK_ID
 
 
 def main():
@@ -42,15 +18,9 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--duration", type=float, required=True)
     a = ap.parse_args()
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
-
-    ctl = json.load(open(f"{a.out}/controller.json"))
-    act = json.load(open(f"{a.out}/actuator.json"))
+    check = Checks()
+    ctl = load_json(f"{a.out}/controller.json")
+    act = load_json(f"{a.out}/actuator.json")
     rc_ctl = open(f"{a.out}/controller.rc").read().strip()
     rc_act = open(f"{a.out}/actuator.rc").read().strip()
     tm = ctl["timing"]
@@ -93,8 +63,10 @@ def main():
     # what the node sent after it (the answer to that last command, and the node's own heartbeats and
     # status frames while it waits --idle-exit-s) went out after the controller had stopped reading
     # the bus, so it is counted apart ("after the controller's end"), not as received or lost.
-    c, _, ccom, cbad, c0, c1, cut = log_counts(f"{a.out}/controller.log")
-    n, late, ncom, nbad, n0, n1, _ = log_counts(f"{a.out}/actuator.log", cut)
+    cl = LogCounts(f"{a.out}/controller.log")
+    nl = LogCounts(f"{a.out}/actuator.log", cl.last_t)
+    c, ccom, cbad, c0, c1 = cl.counts, cl.comments, cl.bad, cl.first, cl.last
+    n, late, ncom, nbad, n0, n1 = nl.counts, nl.late, nl.comments, nl.bad, nl.first, nl.last
     print(f"controller.log: {sum(c.values())} frames over {c1 - c0:.3f} s, {ccom} comment lines; "
           f"actuator.log: {sum(n.values())} frames over {n1 - n0:.3f} s, {ncom} comment lines")
     for k in sorted(set(c) | set(n), key=lambda k: (k[1], k[0])):
@@ -124,7 +96,7 @@ def main():
     check(all(c.get(("T", i), 0) == n.get(("R", i), 0) for d, i in c if d == "T")
           and all(n.get(("T", i), 0) - late.get(i, 0) == c.get(("R", i), 0) for d, i in n if d == "T"),
           "for every identifier, the frames one side sent (while the other listened) the other received")
-    return 1 if failures else 0
+    return check.exit_code()
 
 
 if __name__ == "__main__":

@@ -8,20 +8,9 @@
 # The bus-off case injects controller error frames onto vcan0 with cansend (CAN_ERR_BUSOFF, then
 # CAN_ERR_RESTARTED 50 ms later), as a CAN driver reports them: vcan itself has no error states.
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-bin="" work=""
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --bin) bin="$2"; shift 2 ;;
-    --work) work="$2"; shift 2 ;;
-    *) echo "fault_matrix_hil.sh: unknown argument $1" >&2; exit 2 ;;
-  esac
-done
-[ -n "$bin" ] && [ -n "$work" ] || { echo "usage: fault_matrix_hil.sh --bin BUILD --work DIR" >&2; exit 2; }
-rm -rf "$work"; mkdir -p "$work"
-model="$root/examples/paper_2dof.toml"
-record="$root/../shared/data/ground_motions/elcentro_1940_ns_chopra.csv"
+. "$(dirname "$0")/lib.sh"
+hil_args fault_matrix_hil.sh "" "$@"
+[ ${#hil_rest[@]} -eq 0 ] || { echo "fault_matrix_hil.sh: unknown argument ${hil_rest[0]}" >&2; exit 2; }
 
 # name|rths-actuator fault options (the reactions are in check_fault_matrix_hil.py)
 cases=(
@@ -45,7 +34,7 @@ cases=(
     name="${c%%|*}" faults="${c#*|}"
     cat <<GUEST
 rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
-  --delay-s 0.002 --dt 0.00048828125 --force-lsb-n 0.002 --displacement-lsb-m 0.000002 $faults \
+  --delay-s 0.002 --dt $dt ${scale[*]} $faults \
   --log \$RTHS_HIL_OUT/$name.actuator.log --json \$RTHS_HIL_OUT/$name.actuator.json --idle-exit-s 0.3 --max-run-s 30 \
   > \$RTHS_HIL_OUT/$name.actuator.out 2>&1 &
 apid=\$!
@@ -57,7 +46,7 @@ GUEST
     cat <<GUEST
 set +e
 rths-controller \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
-  --dt 0.00048828125 --duration-s 2.5 --force-lsb-n 0.002 --displacement-lsb-m 0.000002 --interlock off \
+  --dt $dt --duration-s 2.5 ${scale[*]} --interlock off \
   --log \$RTHS_HIL_OUT/$name.controller.log --json \$RTHS_HIL_OUT/$name.controller.json > \$RTHS_HIL_OUT/$name.controller.out 2>&1
 echo \$? > \$RTHS_HIL_OUT/$name.controller.rc
 wait \$apid
@@ -69,9 +58,7 @@ GUEST
   echo 'exit 0'
 } > "$work/guest.sh"
 
-bash "$here/vm/run-in-vm.sh" --timeout 900 --mem 1024 --out "$work/vm" --script "$work/guest.sh" --files \
-  "$bin/host_sim/rths-controller" "$bin/host_sim/rths-actuator" "$model" "$(command -v cansend)" \
-  "$record=/hil/bin/elcentro.csv"
+hil_vm --timeout 900 --mem 1024 -- "$(command -v cansend)"
 names=()
 for c in "${cases[@]}"; do names+=("${c%%|*}"); done
 /usr/bin/python3 "$here/check_fault_matrix_hil.py" --out "$work/vm/files" "${names[@]}" | tee "$work/result.txt"

@@ -6,16 +6,12 @@
 # see every frame.
 #   log_tools.sh --bin BUILD_DIR --work DIR
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-bin="$2" work="$4"
-rm -rf "$work"; mkdir -p "$work"
-model="$root/examples/paper_2dof.toml"
-scale="--force-lsb-n 0.002 --displacement-lsb-m 0.000002"
+. "$(dirname "$0")/lib.sh"
+hil_args log_tools.sh "" "$@"
 cat > "$work/guest.sh" <<GUEST
 set -e
 O=\$RTHS_HIL_OUT
-rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation sine-sweep --delay-s 0.002 $scale --idle-exit-s 0.3 \
+rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation sine-sweep --delay-s 0.002 ${scale[*]} --idle-exit-s 0.3 \
   --log \$O/actuator.log --json \$O/actuator.json > \$O/actuator.out 2>&1 &
 apid=\$!
 # The controller from a run plan (TOML), as a lab would keep it with the test's files.
@@ -47,9 +43,7 @@ rths-log replay \$O/controller.log --can vcan0 --direction T > \$O/replay.out
 sleep 0.2
 kill \$cpid
 GUEST
-bash "$here/vm/run-in-vm.sh" --timeout 600 --out "$work/vm" --script "$work/guest.sh" --files \
-  "$bin/host_sim/rths-controller" "$bin/host_sim/rths-actuator" "$bin/host_sim/rths-log" "$model" \
-  /usr/bin/candump /usr/bin/canplayer
+hil_vm --timeout 600 -- "$bin/host_sim/rths-log" /usr/bin/candump /usr/bin/canplayer
 out="$work/vm/files"
 fail=0
 check() { if [ "$1" = "$2" ]; then echo "ok   $3: $1"; else echo "FAIL $3: $1 != $2"; fail=1; fi; }
@@ -66,8 +60,8 @@ for side in controller actuator; do
   check "$(grep -cE '^ +[0-9]+\.[0-9]+ +1 +' "$work/$side.asc")" "$n" "log2asc converted every frame of the $side log"
   check "$(/usr/bin/python3 -c "import can,sys; print(sum(1 for _ in can.CanutilsLogReader(sys.argv[1])))" "$out/$side.log")" "$n" \
     "python-can read every frame of the $side log"
-  "$bin/host_sim/rths-log" summary "$out/$side.log" $scale | tee "$work/$side.summary"
-  check "$("$bin/host_sim/rths-log" decode "$out/$side.log" --format jsonl $scale | grep -c '"result":"ok"')" "$n" \
+  "$bin/host_sim/rths-log" summary "$out/$side.log" ${scale[*]} | tee "$work/$side.summary"
+  check "$("$bin/host_sim/rths-log" decode "$out/$side.log" --format jsonl ${scale[*]} | grep -c '"result":"ok"')" "$n" \
     "rths-log decoded every frame of the $side log with a good CRC"
 done
 exit $fail

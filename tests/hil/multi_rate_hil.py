@@ -20,24 +20,17 @@ import csv
 import io
 import json
 import os
-import shutil
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import table5_hil  # noqa: E402  (the pulse, the growth rate, the bisection step)
+from hil_common import DT, ROOT, SCALE, Checks, load_json, rig_pair, rths_analyze, run_vm  # noqa: E402
 
-HERE = table5_hil.HERE
-ROOT = table5_hil.ROOT
-DT = table5_hil.DT
 RATE = "--substeps 10 --command-order 3 --target-latency-ticks 0"
 MODEL = os.path.join(ROOT, "examples", "paper_2dof.toml")
-RECORD = os.path.join(ROOT, "..", "shared", "data", "ground_motions", "elcentro_1940_ns_chopra.csv")
+RECORD = os.path.join(ROOT, "data", "ground_motions", "elcentro_1940_ns_chopra.csv")
 MARGIN = 0.001
-
-
-def analyze(bin_dir, *args):
-    return subprocess.run([f"{bin_dir}/analysis_tool/rths-analyze", *args], check=True, capture_output=True, text=True).stdout
 
 
 def smoothness(values):
@@ -59,7 +52,7 @@ def single_rate_smoothness(bin_dir, work, delay):
 
 def received_commands(bin_dir, log):
     """Displacement of every command frame rths-actuator received while the controller was RUNNING."""
-    out = subprocess.run([f"{bin_dir}/host_sim/rths-log", "decode", log, "--message", "Command1", *table5_hil.SCALE.split()],
+    out = subprocess.run([f"{bin_dir}/host_sim/rths-log", "decode", log, "--message", "Command1", *SCALE.split()],
                          check=True, capture_output=True, text=True).stdout
     rows = list(csv.DictReader(io.StringIO(out)))
     running = [r for r in rows if r["direction"] == "R" and r["result"] == "ok" and r["ControllerState"] == "2"]
@@ -78,31 +71,17 @@ def no_delay_peaks(bin_dir, work):
 
 
 def interlock_boot(bin_dir, work, limit, cases):
-    d = os.path.join(work, "interlock")
-    os.makedirs(d, exist_ok=True)
-    lines = ["set +e", "O=$RTHS_HIL_OUT", "F=$RTHS_HIL_FILES"]
+    lines = []
     for tag, delay in cases:
-        lines += [
-            f"rths-actuator $F/paper_2dof.toml --can vcan0 --excitation $F/record.csv --scale-g 0.5 --dt {DT!r} --delay-s {delay:.7f} "
-            f"{table5_hil.SCALE} --idle-exit-s 0.3 --stroke-limit-m 1 --force-limit-n 1e6 --json $O/{tag}.actuator.json --log $O/{tag}.actuator.log "
-            f"> $O/{tag}.actuator.out 2>&1 &",
-            "apid=$!",
-            f"rths-controller $F/paper_2dof.toml --can vcan0 --excitation $F/record.csv --scale-g 0.5 --dt {DT!r} "
-            f"--duration-s 8 {RATE} --limit $F/limit.json --stroke-limit-m 1 --force-limit-n 1e6 {table5_hil.SCALE} "
-            f"--json $O/{tag}.json > $O/{tag}.out 2>&1",
-            "wait $apid",
-        ]
-    script = os.path.join(d, "guest.sh")
-    open(script, "w").write("\n".join(lines) + "\n")
-    shutil.copy(RECORD, os.path.join(d, "record.csv"))
-    files = [f"{bin_dir}/host_sim/rths-controller", f"{bin_dir}/host_sim/rths-actuator", MODEL, limit, os.path.join(d, "record.csv")]
-    subprocess.run(["bash", os.path.join(HERE, "vm", "run-in-vm.sh"), "--timeout", "900", "--out", os.path.join(d, "vm"),
-                    "--script", script, "--files", *files], check=True, stdout=subprocess.DEVNULL)
-    res = {}
-    for tag, _ in cases:
-        res[tag] = (json.load(open(os.path.join(d, "vm", "files", f"{tag}.json"))),
-                    json.load(open(os.path.join(d, "vm", "files", f"{tag}.actuator.json"))))
-    return res
+        lines += rig_pair(tag, "$F/paper_2dof.toml", "$F/record.csv",
+                          f"--scale-g 0.5 --dt {DT!r} --delay-s {delay:.7f} {SCALE} --idle-exit-s 0.3 --stroke-limit-m 1 "
+                          f"--force-limit-n 1e6 --json $O/{tag}.actuator.json --log $O/{tag}.actuator.log",
+                          f"--scale-g 0.5 --dt {DT!r} --duration-s 8 {RATE} --limit $F/limit.json --stroke-limit-m 1 "
+                          f"--force-limit-n 1e6 {SCALE}")
+    files = [f"{bin_dir}/host_sim/rths-controller", f"{bin_dir}/host_sim/rths-actuator", MODEL, limit, f"{RECORD}=/hil/bin/record.csv"]
+    out = run_vm(os.path.join(work, "interlock"), lines, files)
+    return {tag: (load_json(os.path.join(out, f"{tag}.json")), load_json(os.path.join(out, f"{tag}.actuator.json")))
+            for tag, _ in cases}
 
 
 def main():
@@ -113,16 +92,11 @@ def main():
     ap.add_argument("--tolerance-ms", type=float, default=0.3)
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
-    failures = []
+    check = Checks()
 
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what, flush=True)
-        if not ok:
-            failures.append(what)
-
-    tau_cr = json.loads(analyze(a.bin, "critical-delay", MODEL, "--dt", repr(DT), *RATE.split(), "--json"))["results"][0]["tau_cr_s"]
+    tau_cr = json.loads(rths_analyze(a.bin, "critical-delay", MODEL, "--dt", repr(DT), *RATE.split(), "--json"))["results"][0]["tau_cr_s"]
     limit = os.path.join(a.work, "limit.json")
-    analyze(a.bin, "limit", MODEL, "--dt", repr(DT), *RATE.split(), "--margin-s", repr(MARGIN), "--out", limit)
+    rths_analyze(a.bin, "limit", MODEL, "--dt", repr(DT), *RATE.split(), "--margin-s", repr(MARGIN), "--out", limit)
     print(f"multi-rate tau_cr {1e3 * tau_cr:.4f} ms (rths-analyze, {RATE}); limit trips at {1e3 * (tau_cr - MARGIN):.4f} ms")
     report = {"tau_cr_s": tau_cr, "margin_s": MARGIN}
 
@@ -184,7 +158,7 @@ def main():
           f"multi-rate tau_cr {1e3 * tau_cr:.3f} ms: {1e3 * (hil - tau_cr):+.3f} ms")
     check(abs(hil - tau_cr) <= 1e-3 * a.tolerance_ms, f"HIL instability delay within {a.tolerance_ms} ms of tau_cr")
     json.dump(report, open(os.path.join(a.work, "multi_rate.json"), "w"), indent=2)
-    return 1 if failures else 0
+    return check.exit_code()
 
 
 if __name__ == "__main__":

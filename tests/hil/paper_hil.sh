@@ -11,24 +11,13 @@
 #         account for every frame (lost + received = sent).
 # agree_sweep, trip_sweep: the same as agree and trip under the paper's swept sine.
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-bin="" work="" case_name=""
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --bin) bin="$2"; shift 2 ;;
-    --work) work="$2"; shift 2 ;;
-    --case) case_name="$2"; shift 2 ;;
-    *) echo "paper_hil.sh: unknown argument $1" >&2; exit 2 ;;
-  esac
-done
-[ -n "$bin" ] && [ -n "$work" ] && [ -n "$case_name" ] || { echo "usage: paper_hil.sh --bin BUILD --work DIR --case agree|trip|faults|agree_sweep|trip_sweep" >&2; exit 2; }
-rm -rf "$work"; mkdir -p "$work"
-model="$root/examples/paper_2dof.toml"
-record="$root/../shared/data/ground_motions/elcentro_1940_ns_chopra.csv"
-dt=0.00048828125
+. "$(dirname "$0")/lib.sh"
+usage="--case agree|trip|faults|agree_sweep|trip_sweep"
+hil_args paper_hil.sh "$usage" "$@"
+case_name=""
+[ ${#hil_rest[@]} -eq 2 ] && [ "${hil_rest[0]}" = --case ] && case_name="${hil_rest[1]}"
+[ -n "$case_name" ] || { echo "usage: paper_hil.sh --bin BUILD_DIR --work DIR $usage" >&2; exit 2; }
 duration=8
-scale=(--force-lsb-n 0.002 --displacement-lsb-m 0.000002)
 
 "$bin/analysis_tool/rths-analyze" limit "$model" --dt "$dt" --margin-s 0.001 --out "$work/limit.json" >/dev/null
 
@@ -63,9 +52,7 @@ echo "actuator exit \$?" > \$RTHS_HIL_OUT/actuator.rc
 exit 0
 GUEST
 
-bash "$here/vm/run-in-vm.sh" --timeout 900 --out "$work/vm" --script "$work/guest.sh" --files \
-  "$bin/host_sim/rths-controller" "$bin/host_sim/rths-actuator" "$model" "$work/limit.json" \
-  "$record=/hil/bin/elcentro.csv"
+hil_vm --timeout 900 -- "$work/limit.json"
 out="$work/vm/files"
 cat "$out/controller.rc" "$out/actuator.rc"
 cat "$work/vm/stdout" || true

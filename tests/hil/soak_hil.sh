@@ -14,26 +14,19 @@
 # check_soak.py then checks the summaries and counts every frame in both logs (streamed, the logs
 # are about 2.5 M lines each).
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-bin="" work="" duration=600 ground_opt=--stream
+. "$(dirname "$0")/lib.sh"
+hil_args soak_hil.sh "[--duration-s S] [--preload]" "$@"
+duration=600 ground_opt=--stream
+set -- "${hil_rest[@]}"
 while [ $# -gt 0 ]; do
   case "$1" in
-    --bin) bin="$2"; shift 2 ;;
-    --work) work="$2"; shift 2 ;;
     --duration-s) duration="$2"; shift 2 ;;
     --preload) ground_opt=""; shift ;;
     *) echo "soak_hil.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
-[ -n "$bin" ] && [ -n "$work" ] || { echo "usage: soak_hil.sh --bin BUILD --work DIR [--duration-s S] [--preload]" >&2; exit 2; }
-rm -rf "$work"; mkdir -p "$work"
 t_start=$(date +%s.%N)
-model="$root/examples/paper_2dof.toml"
-record="$root/../shared/data/ground_motions/elcentro_1940_ns_chopra.csv"
-dt=0.00048828125
 delay=0.002
-scale=(--force-lsb-n 0.002 --displacement-lsb-m 0.000002)
 
 "$bin/analysis_tool/rths-analyze" limit "$model" --dt "$dt" --margin-s 0.001 --out "$work/limit.json" >/dev/null
 /usr/bin/python3 "$here/repeat_record.py" "$record" "$duration" "$work/ground.csv"
@@ -72,9 +65,7 @@ GUEST
 
 # 1536 MiB: the two logs (107 MB each) live in the guest's RAM until the script ends; measured at the
 # end of a 600 s run: 216 MiB of files, 98 MiB used, the controller's peak RSS 73 MiB (its history).
-bash "$here/vm/run-in-vm.sh" --timeout 3000 --mem 1536 --out "$work/vm" --script "$work/guest.sh" --files \
-  "$bin/host_sim/rths-controller" "$bin/host_sim/rths-actuator" "$model" "$work/limit.json" \
-  "$work/ground.csv=/hil/bin/ground.csv"
+hil_vm --timeout 3000 --mem 1536 -- "$work/limit.json" "$work/ground.csv=/hil/bin/ground.csv"
 out="$work/vm/files"
 echo "controller exit $(cat "$out/controller.rc"), actuator exit $(cat "$out/actuator.rc")"
 cat "$out/controller.out" "$out/actuator.out" || true

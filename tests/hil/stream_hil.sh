@@ -11,23 +11,10 @@
 # try saw 1.4e-4 relative RMS), so within 1e-3 relative RMS (paper_hil's agree case allows 2 %).
 #   stream_hil.sh --bin BUILD_DIR --work DIR
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-bin="" work=""
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --bin) bin="$2"; shift 2 ;;
-    --work) work="$2"; shift 2 ;;
-    *) echo "stream_hil.sh: unknown argument $1" >&2; exit 2 ;;
-  esac
-done
-[ -n "$bin" ] && [ -n "$work" ] || { echo "usage: stream_hil.sh --bin BUILD --work DIR" >&2; exit 2; }
-rm -rf "$work"; mkdir -p "$work"
-model="$root/examples/paper_2dof.toml"
-record="$root/../shared/data/ground_motions/elcentro_1940_ns_chopra.csv"
-dt=0.00048828125
+. "$(dirname "$0")/lib.sh"
+hil_args stream_hil.sh "" "$@"
+[ ${#hil_rest[@]} -eq 0 ] || { echo "stream_hil.sh: unknown argument ${hil_rest[0]}" >&2; exit 2; }
 duration=20
-scale=(--force-lsb-n 0.002 --displacement-lsb-m 0.000002)
 "$bin/analysis_tool/rths-analyze" limit "$model" --dt "$dt" --margin-s 0.001 --out "$work/limit.json" >/dev/null
 
 cat > "$work/guest.sh" <<GUEST
@@ -47,9 +34,7 @@ done
 exit 0
 GUEST
 
-bash "$here/vm/run-in-vm.sh" --timeout 900 --out "$work/vm" --script "$work/guest.sh" --files \
-  "$bin/host_sim/rths-controller" "$bin/host_sim/rths-actuator" "$model" "$work/limit.json" \
-  "$record=/hil/bin/elcentro.csv"
+hil_vm --timeout 900 -- "$work/limit.json"
 out="$work/vm/files"
 cat "$out"/controller-*.out || true
 /usr/bin/python3 - "$out" "$duration" <<'PY' | tee "$work/result.txt"

@@ -15,13 +15,11 @@ import csv
 import json
 import math
 import os
-import subprocess
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
-DT = 1.0 / 2048
-SCALE = "--force-lsb-n 0.002 --displacement-lsb-m 0.000002"
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from hil_common import DT, ROOT, SCALE, load_json, rig_pair, rths_analyze, run_vm  # noqa: E402
+
 DURATION = 6.0
 
 
@@ -36,8 +34,7 @@ def model_file(work, mass):
 
 
 def tau_cr(bin_dir, model):
-    out = subprocess.run([f"{bin_dir}/analysis_tool/rths-analyze", "critical-delay", model, "--method", "discrete-exact",
-                          "--dt", repr(DT), "--json"], check=True, capture_output=True, text=True).stdout
+    out = rths_analyze(bin_dir, "critical-delay", model, "--method", "discrete-exact", "--dt", repr(DT), "--json")
     r = json.loads(out)["results"][0]
     return r["tau_cr_s"] if "tau_cr_s" in r else r["first_crossings"][0]["tau_s"]
 
@@ -72,30 +69,19 @@ def growth_rate(path, t0):
 def run_step(bin_dir, work, step, cases, controller_args=""):
     """cases: list of (tag, model, delay); controller_args: more rths-controller options (e.g. the
     multi-rate loop's). Returns {tag: (unstable, summary)}."""
-    d = os.path.join(work, f"step{step}")
-    os.makedirs(d, exist_ok=True)
-    lines = ["set +e", "O=$RTHS_HIL_OUT"]
+    lines = []
     files = [f"{bin_dir}/host_sim/rths-controller", f"{bin_dir}/host_sim/rths-actuator", os.path.join(work, "pulse.csv")]
     for tag, model, delay in cases:
         files.append(model)
-        m = "$RTHS_HIL_FILES/" + os.path.basename(model)
-        lines += [
-            f"rths-actuator {m} --can vcan0 --excitation $RTHS_HIL_FILES/pulse.csv --dt {DT!r} --delay-s {delay:.7f} {SCALE} --idle-exit-s 0.3 "
-            f"--stroke-limit-m 1 --force-limit-n 1e6 > $O/{tag}.actuator.out 2>&1 &",
-            "apid=$!",
-            f"rths-controller {m} --can vcan0 --excitation $RTHS_HIL_FILES/pulse.csv --dt {DT!r} --duration-s {DURATION} "
-            f"--interlock off --stroke-limit-m 0.05 --force-limit-n 1e6 {SCALE} {controller_args} --json $O/{tag}.json --history $O/{tag}.csv "
-            f"> $O/{tag}.out 2>&1",
-            "wait $apid",
-        ]
-    script = os.path.join(d, "guest.sh")
-    open(script, "w").write("\n".join(lines) + "\n")
-    subprocess.run(["bash", os.path.join(HERE, "vm", "run-in-vm.sh"), "--timeout", "900", "--out", os.path.join(d, "vm"),
-                    "--script", script, "--files", *files], check=True, stdout=subprocess.DEVNULL)
+        lines += rig_pair(tag, "$F/" + os.path.basename(model), "$F/pulse.csv",
+                          f"--dt {DT!r} --delay-s {delay:.7f} {SCALE} --idle-exit-s 0.3 --stroke-limit-m 1 --force-limit-n 1e6",
+                          f"--dt {DT!r} --duration-s {DURATION} --interlock off --stroke-limit-m 0.05 --force-limit-n 1e6 {SCALE} "
+                          f"{controller_args} --history $O/{tag}.csv")
+    out = run_vm(os.path.join(work, f"step{step}"), lines, files)
     res = {}
     for tag, _, delay in cases:
-        s = json.load(open(os.path.join(d, "vm", "files", f"{tag}.json")))
-        g = growth_rate(os.path.join(d, "vm", "files", f"{tag}.csv"), 1.5)
+        s = load_json(os.path.join(out, f"{tag}.json"))
+        g = growth_rate(os.path.join(out, f"{tag}.csv"), 1.5)
         unstable = (s["tripped"] and s["trip_reason"] == "stroke_limit") or (g is not None and g > 0.0)
         res[tag] = (unstable, {"delay_s": delay, "state": s["state"], "trip_reason": s["trip_reason"], "growth_rate_per_s": g,
                                "lateness_p99_us": s["timing"]["lateness"]["p99_us"],

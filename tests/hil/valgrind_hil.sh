@@ -21,25 +21,13 @@
 # memcheck. 3 s of record keeps the emulated, instrumented run short; --wait-node-s 120 leaves room
 # for the actuator's start under valgrind.
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-bin="" work=""
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --bin) bin="$2"; shift 2 ;;
-    --work) work="$2"; shift 2 ;;
-    *) echo "valgrind_hil.sh: unknown argument $1" >&2; exit 2 ;;
-  esac
-done
-[ -n "$bin" ] && [ -n "$work" ] || { echo "usage: valgrind_hil.sh --bin BUILD --work DIR" >&2; exit 2; }
-rm -rf "$work"; mkdir -p "$work"
+. "$(dirname "$0")/lib.sh"
+hil_args valgrind_hil.sh "" "$@"
+[ ${#hil_rest[@]} -eq 0 ] || { echo "valgrind_hil.sh: unknown argument ${hil_rest[0]}" >&2; exit 2; }
 t_start=$(date +%s.%N)
-model="$root/examples/paper_2dof.toml"
-record="$root/../shared/data/ground_motions/elcentro_1940_ns_chopra.csv"
 dt=0.01953125   # 40/2048 s
 duration=3
 delay=0.002
-scale=(--force-lsb-n 0.002 --displacement-lsb-m 0.000002)
 vgdir=/usr/libexec/valgrind
 [ -x /usr/bin/valgrind.bin ] && [ -x "$vgdir/memcheck-amd64-linux" ] \
   || { echo "valgrind_hil.sh: valgrind is not installed (tests/hil/vm/prepare.sh installs it)" >&2; exit 2; }
@@ -87,9 +75,7 @@ for lib in /lib64/ld-linux-x86-64.so.2 /lib/x86_64-linux-gnu/libc.so.6; do
   [ -n "$id" ] && [ -f "$dbg" ] || { echo "valgrind_hil.sh: no debug file $dbg for $lib (libc6-dbg, tests/hil/vm/prepare.sh)" >&2; exit 2; }
   vgfiles+=("$dbg=$dbg")
 done
-bash "$here/vm/run-in-vm.sh" --timeout 1800 --mem 1024 --out "$work/vm" --script "$work/guest.sh" --files \
-  "$bin/host_sim/rths-controller" "$bin/host_sim/rths-actuator" "$model" "$work/limit.json" \
-  "$record=/hil/bin/elcentro.csv" "${vgfiles[@]}"
+hil_vm --timeout 1800 --mem 1024 -- "$work/limit.json" "${vgfiles[@]}"
 out="$work/vm/files"
 failures=0
 check() {   # check OK_COMMAND... -- MESSAGE

@@ -1,28 +1,44 @@
 #!/usr/bin/env bash
-# Builds the whole tree with sanitizers and runs every unit-test group under them (the programs the
-# CLI groups start are sanitized too, and inherit the options below).
-#   run.sh SOURCE_DIR BINARY_DIR address,undefined|thread
+# The sanitizer trees of the test gate, built and run (ctest -L sanitize).
+#   run.sh build|test SOURCE_DIR BINARY_DIR address,undefined|thread
+# address,undefined: clang, every unit-test layer and the programs the CLI groups start (sanitized
+#   too, and they inherit the options below), with the fuzz targets of tests/fuzz in the same tree
+#   (RTHS_FUZZ=ON: the libraries carry libFuzzer's coverage instrumentation; fuzz/run.sh runs them).
+# thread: g++, only the layers with threaded code (firmware and hal), and only their groups
+#   labelled `threaded` (tests/CMakeLists.txt): the log writer and its SPSC queue, the streamed
+#   ground motion, the absolute-time tick. The rest of the code runs on one thread.
 # Any report fails the run: halt_on_error, and -fno-sanitize-recover=all for UBSan.
 set -euo pipefail
-src="$1" bin="$2" kind="$3"
+step="$1" src="$2" bin="$3" kind="$4"
 case "$kind" in
-  address,undefined|thread) ;;
+  address,undefined)
+    config=(-DCMAKE_CXX_COMPILER=clang++ -DRTHS_FUZZ=ON)
+    targets=(rths_firmware_tests rths_hal_tests rths_analysis_tests rths_host_tests rths-protocol-vectors fuzz_targets)
+    # RigEmulation is left out: it runs the rig-mode emulation of the other groups (PaperEmulation,
+    # ActuatorNode, the CLI groups) over long delay sweeps, and takes over 10 minutes at -O0 under
+    # ASan. MultiRateAcceptance and MultiRateRig are left out for the same reason: bisections over
+    # rig-mode runs (215 + 109 s at -O0 under ASan) of the multi-rate loop and the lifted model that
+    # MultiRateLoop and MultiRateAnalysis run, sanitized, without the emulated rig.
+    select=(-L '^unit$' -E '^unit\.(RigEmulation|MultiRateAcceptance|MultiRateRig)$') ;;
+  thread)
+    config=()
+    targets=(rths_firmware_tests rths_hal_tests)
+    select=(-L '^threaded$') ;;
   *) echo "run.sh: sanitizers must be address,undefined or thread, got '$kind'" >&2; exit 2 ;;
 esac
-# Debug (-O0, Eigen's assertions on): a sanitized -O2 build of the Eigen-heavy tests takes three times longer.
-cmake -S "$src" -B "$bin" -DCMAKE_BUILD_TYPE=Debug -DRTHS_WERROR=ON -DRTHS_SANITIZE="$kind" \
-  -DRTHS_HIL=OFF -DRTHS_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build "$bin" --target rths_unit_tests rths-protocol-vectors -j2
-export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1
-export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
-# RigEmulation is left out: it runs the rig-mode emulation of the other groups (PaperEmulation,
-# ActuatorNode, the CLI groups) over long delay sweeps, and takes over 10 minutes at -O0 under ASan.
-# Under TSan FaultMatrix is left out too: it is single-threaded (the loop of ActuatorNode, which
-# TSan does run, under 16 faults), so TSan has nothing to find there (it takes 134 s under ASan).
-# MultiRateAcceptance and MultiRateRig are left out for the same reason as RigEmulation: bisections
-# over rig-mode runs (215 + 109 s at -O0 under ASan) of the multi-rate loop and the lifted model that
-# MultiRateLoop and MultiRateAnalysis run, sanitized, without the emulated rig.
-exclude='^unit\.(RigEmulation|MultiRateAcceptance|MultiRateRig)$'
-[ "$kind" = thread ] && exclude='^unit\.(RigEmulation|MultiRateAcceptance|MultiRateRig|FaultMatrix)$'
-ctest --test-dir "$bin" -L unit -E "$exclude" --output-on-failure
+case "$step" in
+  build)
+    # Debug: -O0, Eigen's assertions on. -O1 would run the Eigen-heavy groups faster, but compiles
+    # the analysis library's eigen solvers twice as long under the sanitizers (poly_eig.cpp: 111 s
+    # against 59 s with clang; docs/validation.md), more than the tests win.
+    cmake -S "$src" -B "$bin" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O0 \
+      -DRTHS_WERROR=ON -DRTHS_SANITIZE="$kind" "${config[@]}" \
+      -DRTHS_HIL=OFF -DRTHS_BUILD_BENCHMARKS=OFF -DRTHS_BUILD_CHECKS=OFF >/dev/null
+    cmake --build "$bin" --target "${targets[@]}" -j"$(nproc)" ;;
+  test)
+    export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1
+    export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+    export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+    ctest --test-dir "$bin" "${select[@]}" -j"$(nproc)" --output-on-failure ;;
+  *) echo "run.sh: the step is build or test, got '$step'" >&2; exit 2 ;;
+esac

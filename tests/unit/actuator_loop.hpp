@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "paths.hpp"
 #include "actuator_node.hpp"
 #include "excitation.hpp"
 #include "model_file.hpp"
@@ -29,7 +30,7 @@ namespace rths::test {
 constexpr double kLoopDt = 1.0 / 2048;
 
 inline sim::GroundMotion el_centro_half_g() {
-  return sim::scale_to_pga(sim::read_ground_motion_csv(RTHS_SHARED_DIR "/data/ground_motions/elcentro_1940_ns_chopra.csv"), 0.5);
+  return sim::scale_to_pga(sim::read_ground_motion_csv(rths::test::data_path("ground_motions/elcentro_1940_ns_chopra.csv")), 0.5);
 }
 
 // The paper's model is a 1 kg bench model: forces of tens of newtons and displacements of tens of
@@ -43,7 +44,7 @@ inline protocol::Config bench_scale() {
 }
 
 inline std::vector<model::Story> paper_stories() {
-  return analysis::load_model_file(RTHS_SOURCE_DIR "/examples/paper_2dof.toml").stories;
+  return analysis::load_model_file(rths::test::source_path("examples/paper_2dof.toml")).stories;
 }
 
 // What the harness itself does to the loop (the node's own faults are in ActuatorNodeConfig).

@@ -2,6 +2,7 @@
 // Shared helpers of the analysis unit tests: the paper's models and an independent, brute-force
 // critical delay from the swept root locus (the paper's way) to cross-check the eigen-crossing.
 
+#include <limits>
 #include <cmath>
 #include <complex>
 #include <functional>
@@ -26,7 +27,7 @@ inline std::vector<model::Story> paper_2dof() {
 
 // Largest Re s (continuous) or |z| - 1 (discrete) over all closed-loop poles: > 0 is unstable.
 inline double instability(const analysis::LoopModel& L, const analysis::DelayModel& d, double tau) {
-  double worst = -INFINITY;
+  double worst = -std::numeric_limits<double>::infinity();
   for (const cd& p : analysis::closed_loop_poles(L, d, tau))
     worst = std::max(worst, L.domain == analysis::Domain::continuous ? p.real() : std::abs(p) - 1.0);
   return worst;
@@ -47,7 +48,7 @@ inline double swept_tau_cr(const analysis::LoopModel& L, const analysis::DelayMo
     }
     lo = t;
   }
-  return NAN;
+  return std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace rths::test

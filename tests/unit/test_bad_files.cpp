@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "paths.hpp"
 #include "command_runner.hpp"
+#include "test_files.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -18,15 +20,10 @@ namespace {
 namespace fs = std::filesystem;
 using Result = rths::test::CommandResult;
 
-const std::string kModel = std::string(RTHS_SOURCE_DIR) + "/examples/paper_2dof.toml";
-const std::string kOtherModel = std::string(RTHS_SOURCE_DIR) + "/examples/experiment_frame.toml";
+const std::string kModel = rths::test::source_path("examples/paper_2dof.toml");
+const std::string kOtherModel = rths::test::source_path("examples/experiment_frame.toml");
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using rths::test::read_file;
 
 void write(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
@@ -39,14 +36,14 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 }  // namespace
 
 TEST_GROUP(BadFiles) {
-  std::string dir, out;  // out: where the programs are told to write; must stay empty
+  rths::test::TempDir tmp{"rths_bad_files"};
+  const std::string& dir = tmp.path();
+  std::string out;  // where the programs are told to write; must stay empty
   void setup() override {
-    char tmpl[] = "/tmp/rths_bad_files_XXXXXX";
-    dir = mkdtemp(tmpl);
+    CHECK_TEXT(tmp.ok(), "mkdtemp failed");
     out = dir + "/out";
     fs::create_directory(out);
   }
-  void teardown() override { fs::remove_all(dir); }
 
   // Every output option of the three run programs, pointing into `out`.
   std::string sim_outputs() const { return "--out '" + out + "/run'"; }
@@ -55,7 +52,7 @@ TEST_GROUP(BadFiles) {
   }
   std::string actuator_outputs() const { return "--log '" + out + "/a.log' --json '" + out + "/a.json'"; }
 
-  Result run(const char* exe, const std::string& args) const { return rths::test::run_command(exe, args, dir); }
+  Result run_exe(const char* exe, const std::string& args) const { return rths::test::run_command(exe, args); }
 
   // The run failed with `code`, said `what` about `file`, and left nothing in `out`.
   void check_refused(const Result& r, int code, const std::string& file, const std::string& what, const char* at, int line) {
@@ -67,7 +64,7 @@ TEST_GROUP(BadFiles) {
 
   std::string limit_for(const std::string& model, const std::string& name) const {
     const std::string path = dir + "/" + name;
-    const std::string cmd = rths::test::program_command(RTHS_ANALYZE_EXE) + " limit '" + model + "' --margin-s 0.001 --out '" + path + "' >/dev/null 2>&1";
+    const std::string cmd = rths::test::program_command(rths::test::kAnalyzeExe) + " limit '" + model + "' --margin-s 0.001 --out '" + path + "' >/dev/null 2>&1";
     LONGS_EQUAL(0, std::system(cmd.c_str()));
     return path;
   }
@@ -76,7 +73,7 @@ TEST_GROUP(BadFiles) {
 
 TEST(BadFiles, LimitArtifactTruncatedCorruptedOrForAnotherModel) {
   const std::string good = limit_for(kModel, "good.json");
-  const std::string text = read_all(good);
+  const std::string text = read_file(good);
   const std::string truncated = dir + "/truncated.json", corrupted = dir + "/corrupted.json";
   write(truncated, text.substr(0, text.size() / 2));
   // One digit of tau_cr changed: still valid JSON, no longer what rths-analyze sealed.
@@ -90,20 +87,20 @@ TEST(BadFiles, LimitArtifactTruncatedCorruptedOrForAnotherModel) {
   const std::string ctl = "'" + kModel + "' --can rthsnone0 --excitation sine-sweep --limit ";
   // Refusing to arm is exit 3 for rths-controller; rths-sim has one code for every bad input, 2.
   for (const auto& [exe, args, outputs, refused] :
-       {std::tuple{RTHS_SIM_EXE, sim, sim_outputs(), 2}, std::tuple{RTHS_CONTROLLER_EXE, ctl, controller_outputs(), 3}}) {
-    CHECK_REFUSED(run(exe, args + "'" + truncated + "' " + outputs), 2, "truncated.json", "not valid JSON");
-    CHECK_REFUSED(run(exe, args + "'" + corrupted + "' " + outputs), refused, "corrupted.json", "integrity digest does not match");
-    CHECK_REFUSED(run(exe, args + "'" + other + "' " + outputs), refused, "other_model.json", "different structural model");
+       {std::tuple{rths::test::kSimExe, sim, sim_outputs(), 2}, std::tuple{rths::test::kControllerExe, ctl, controller_outputs(), 3}}) {
+    CHECK_REFUSED(run_exe(exe, args + "'" + truncated + "' " + outputs), 2, "truncated.json", "not valid JSON");
+    CHECK_REFUSED(run_exe(exe, args + "'" + corrupted + "' " + outputs), refused, "corrupted.json", "integrity digest does not match");
+    CHECK_REFUSED(run_exe(exe, args + "'" + other + "' " + outputs), refused, "other_model.json", "different structural model");
   }
 }
 
 TEST(BadFiles, ModelWithNanNegativeOrMissingValues) {
-  const std::string text = read_all(kModel);
+  const std::string text = read_file(kModel);
   const std::string nan = dir + "/nan.toml", negative = dir + "/negative.toml", missing = dir + "/missing.toml";
   write(nan, replace_once(text, "mass_kg = 1.0", "mass_kg = nan"));
   write(negative, replace_once(text, "mass_kg = 1.0", "mass_kg = -1.0"));
   write(missing, replace_once(text, "mass_kg = 1.0", ""));
-  CHECK_TRUE(read_all(nan) != text);  // the edits hit
+  CHECK_TRUE(read_file(nan) != text);  // the edits hit
 
   const std::string sim_args = " --excitation sine-sweep --delay-s 0.002 --interlock off " + sim_outputs();
   const std::string ctl_args = " --can rthsnone0 --excitation sine-sweep --interlock off " + controller_outputs();
@@ -112,10 +109,10 @@ TEST(BadFiles, ModelWithNanNegativeOrMissingValues) {
   for (const auto& [file, what] : {std::pair{nan, std::string("mass_kg")}, std::pair{negative, std::string("mass_kg")},
                                    std::pair{missing, std::string("mass_kg")}}) {
     const std::string name = fs::path(file).filename().string();
-    CHECK_REFUSED(run(RTHS_ANALYZE_EXE, "limit '" + file + "'" + ana_args), 2, name, what);
-    CHECK_REFUSED(run(RTHS_SIM_EXE, "emulate '" + file + "'" + sim_args), 2, name, what);
-    CHECK_REFUSED(run(RTHS_CONTROLLER_EXE, "'" + file + "'" + ctl_args), 2, name, what);
-    CHECK_REFUSED(run(RTHS_ACTUATOR_EXE, "'" + file + "'" + act_args), 2, name, what);
+    CHECK_REFUSED(run_exe(rths::test::kAnalyzeExe, "limit '" + file + "'" + ana_args), 2, name, what);
+    CHECK_REFUSED(run_exe(rths::test::kSimExe, "emulate '" + file + "'" + sim_args), 2, name, what);
+    CHECK_REFUSED(run_exe(rths::test::kControllerExe, "'" + file + "'" + ctl_args), 2, name, what);
+    CHECK_REFUSED(run_exe(rths::test::kActuatorExe, "'" + file + "'" + act_args), 2, name, what);
   }
 }
 
@@ -133,8 +130,8 @@ TEST(BadFiles, GroundMotionBadHeaderNonMonotonicOrTooFine) {
                                    std::pair{backwards, std::string("backwards.csv:4: time 0.01 s is not after")},
                                    std::pair{fine, std::string("more finely than the run's tick")}}) {
     const std::string name = fs::path(file).filename().string();
-    CHECK_REFUSED(run(RTHS_SIM_EXE, "emulate '" + kModel + "' --excitation '" + file + "' --delay-s 0.002 --interlock off" + tick + " " + sim_outputs()), 2, name, what);
-    CHECK_REFUSED(run(RTHS_CONTROLLER_EXE, "'" + kModel + "' --can rthsnone0 --interlock off --excitation '" + file + "'" + tick + " " + controller_outputs()), 2, name, what);
-    CHECK_REFUSED(run(RTHS_ACTUATOR_EXE, "'" + kModel + "' --can rthsnone0 --delay-s 0.002 --excitation '" + file + "'" + tick + " " + actuator_outputs()), 2, name, what);
+    CHECK_REFUSED(run_exe(rths::test::kSimExe, "emulate '" + kModel + "' --excitation '" + file + "' --delay-s 0.002 --interlock off" + tick + " " + sim_outputs()), 2, name, what);
+    CHECK_REFUSED(run_exe(rths::test::kControllerExe, "'" + kModel + "' --can rthsnone0 --interlock off --excitation '" + file + "'" + tick + " " + controller_outputs()), 2, name, what);
+    CHECK_REFUSED(run_exe(rths::test::kActuatorExe, "'" + kModel + "' --can rthsnone0 --delay-s 0.002 --excitation '" + file + "'" + tick + " " + actuator_outputs()), 2, name, what);
   }
 }

@@ -1,9 +1,6 @@
-// rths-analyze end to end: runs the built tool as a subprocess (fork/exec, stdout and stderr
-// captured separately, exit status checked) in a fresh temporary directory per test, and checks
+// rths-analyze end to end: runs the built tool as a subprocess (command_runner.hpp: fork/exec,
+// stdout and stderr captured separately, exit status checked) in a fresh temporary directory per test, and checks
 // what it prints and writes against the paper's numbers and the library's own readers.
-#include <sys/types.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -23,7 +20,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "paths.hpp"
 #include "command_runner.hpp"
+#include "test_files.hpp"
 #include "limit_file.hpp"
 #include "model_file.hpp"
 #include "rths/crypto/sha256.hpp"
@@ -38,81 +37,26 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::string kExe = RTHS_ANALYZE_EXE;
-const std::string kPaper = std::string(RTHS_SOURCE_DIR) + "/examples/paper_2dof.toml";
-const std::string kExperiment = std::string(RTHS_SOURCE_DIR) + "/examples/experiment_frame.toml";
+const std::string kExe = rths::test::kAnalyzeExe;
+const std::string kPaper = rths::test::source_path("examples/paper_2dof.toml");
+const std::string kExperiment = rths::test::source_path("examples/experiment_frame.toml");
 
 constexpr double kDt1 = 1.0 / 2048.0;    // 0.00048828125 s
 constexpr double kDt10 = 10.0 / 2048.0;  // 0.0048828125 s, the paper model's own dt_s
 constexpr double kDt20 = 20.0 / 2048.0;  // 0.009765625 s
 
-struct Run {
-  int status = -1;  // exit code; 128 + signal if killed; -1 if it could not be run
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using Run = rths::test::CommandResult;
+using rths::test::describe;
 
-std::string slurp(std::FILE* f) {
-  std::string s;
-  std::rewind(f);
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
-  return s;
+// Runs rths-analyze with args in working directory cwd.
+Run run_tool(std::vector<std::string> args, const std::string& cwd) {
+  args.insert(args.begin(), kExe);
+  return rths::test::run_program(std::move(args), cwd);
 }
 
-// Runs rths-analyze with args in working directory cwd. Output goes to anonymous temporary
-// files (no pipe can fill up and block the child), read back once it has exited.
-Run run_tool(const std::vector<std::string>& args, const std::string& cwd) {
-  Run r;
-  std::vector<std::string> argv_s;
-  // A cross-built test runs the program through the emulator (PATH lookup: execvp below).
-  if (rths::test::kProgramEmulator[0] != '\0') argv_s.push_back(rths::test::kProgramEmulator);
-  argv_s.push_back(kExe);
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& s : argv_s) argv.push_back(s.data());
-  argv.push_back(nullptr);
+#define CHECK_EXIT(expected, run) LONGS_EQUAL_TEXT((expected), (run).code, describe(run).c_str())
 
-  std::FILE* out = std::tmpfile();
-  std::FILE* err = std::tmpfile();
-  if (out == nullptr || err == nullptr) {
-    if (out) std::fclose(out);
-    if (err) std::fclose(err);
-    FAIL("tmpfile() failed");
-  }
-  std::fflush(nullptr);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    // Child: async-signal-safe calls only.
-    if (::dup2(::fileno(out), 1) < 0 || ::dup2(::fileno(err), 2) < 0 || ::chdir(cwd.c_str()) != 0) ::_exit(126);
-    ::execvp(argv[0], argv.data());
-    ::_exit(127);
-  }
-  if (pid > 0) {
-    int st = 0;
-    pid_t w = -1;
-    do {
-      w = ::waitpid(pid, &st, 0);
-    } while (w < 0 && errno == EINTR);
-    if (w == pid) r.status = WIFEXITED(st) ? WEXITSTATUS(st) : (WIFSIGNALED(st) ? 128 + WTERMSIG(st) : -1);
-    r.out = slurp(out);
-    r.err = slurp(err);
-  }
-  std::fclose(out);
-  std::fclose(err);
-  if (pid < 0) FAIL("fork() failed");
-  return r;
-}
-
-std::string describe(const Run& r) { return "exit " + std::to_string(r.status) + "\nstdout:\n" + r.out + "\nstderr:\n" + r.err; }
-
-#define CHECK_EXIT(expected, run) LONGS_EQUAL_TEXT((expected), (run).status, describe(run).c_str())
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using rths::test::read_file;
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream o(path, std::ios::binary);
@@ -221,18 +165,9 @@ const json& result_named(const json& doc, const std::string& method) {
 }  // namespace
 
 TEST_GROUP(Cli) {
-  std::string dir;
-
-  void setup() override {
-    char tmpl[] = "/tmp/rths_cli_test_XXXXXX";
-    const char* d = ::mkdtemp(tmpl);
-    CHECK_TEXT(d != nullptr, "mkdtemp failed");
-    dir = d;
-  }
-  void teardown() override {
-    std::error_code ec;
-    if (!dir.empty()) fs::remove_all(dir, ec);
-  }
+  rths::test::TempDir tmp{"rths_cli_test"};
+  const std::string& dir = tmp.path();
+  void setup() override { CHECK_TEXT(tmp.ok(), "mkdtemp failed"); }
 
   Run tool(const std::vector<std::string>& args) { return run_tool(args, dir); }
 };
@@ -442,14 +377,14 @@ TEST(Cli, LimitArtifactArmsAndHoldsTheSmallerDiscreteDelay) {
   CHECK_EQUAL(bits(kDt1), bits(a.dt_s));
   LONGS_EQUAL(2, a.story_count);
 
-  const json lj = parse_json(read_text(out));
+  const json lj = parse_json(read_file(out));
   STRCMP_EQUAL(pade_smaller ? "discrete-pade" : "discrete-exact", lj.at("method").get<std::string>().c_str());
   CHECK_EQUAL(bits(a.tau_cr_s - a.margin_s), bits(lj.at("trip_threshold_s").get<double>()));
   DOUBLES_EQUAL(a.tau_cr_s - 0.0005, lj.at("trip_threshold_s").get<double>(), 1e-15);
   STRCMP_EQUAL(doc.at("model_sha256").get<std::string>().c_str(), lj.at("model_sha256").get<std::string>().c_str());
 
   // The header carries the same bits.
-  const std::string hpp = read_text(dir + "/sub/limit.hpp");
+  const std::string hpp = read_file(dir + "/sub/limit.hpp");
   STRCMP_CONTAINS("kLimitArtifact", hpp.c_str());
   char tau_hex[64];
   std::snprintf(tau_hex, sizeof tau_hex, ".tau_cr_s = %a,", a.tau_cr_s);
@@ -510,12 +445,12 @@ TEST(Cli, LocusWritesCsvAndDampingCrossesZeroAtTauCr) {
   for (const auto& [name, header] : headers) {
     const std::string path = out + "/" + name;
     CHECK_TEXT(fs::is_regular_file(path), path.c_str());
-    const std::vector<std::string> l = lines_of(read_text(path));
+    const std::vector<std::string> l = lines_of(read_file(path));
     CHECK_TEXT(l.size() >= 2, path.c_str());
     STRCMP_EQUAL(header.c_str(), l[0].c_str());
   }
 
-  const std::vector<std::string> l = lines_of(read_text(out + "/damping.csv"));
+  const std::vector<std::string> l = lines_of(read_file(out + "/damping.csv"));
   LONGS_EQUAL(22, l.size());  // header + 21 delays (0 .. tau_max in 20 steps)
   const std::vector<std::string> cols = split(l[0], ',');
   const auto col = [&](const char* name) {
@@ -549,7 +484,7 @@ TEST(Cli, LocusWritesCsvAndDampingCrossesZeroAtTauCr) {
   if (gnuplot_installed()) {
     const std::string png_signature = "\x89PNG\r\n\x1a\n";
     for (const char* png : {"root_locus_s.png", "root_locus_z.png", "damping.png"}) {
-      const std::string data = read_text(out + "/" + png);
+      const std::string data = read_file(out + "/" + png);
       CHECK_TEXT(data.size() > png_signature.size() && data.compare(0, png_signature.size(), png_signature) == 0, png);
     }
   }
@@ -563,7 +498,7 @@ TEST(Cli, SweepCsv) {
   CHECK_EXIT(0, r);
   CHECK_TEXT(r.err.find("sweep:") == std::string::npos, r.err.c_str());  // --quiet: no progress
   STRCMP_CONTAINS("20 results", r.out.c_str());
-  const std::vector<std::string> l = lines_of(read_text(out + "/sweep.csv"));
+  const std::vector<std::string> l = lines_of(read_file(out + "/sweep.csv"));
   LONGS_EQUAL(1 + 5 * 4, l.size());
   STRCMP_EQUAL("ratio_A,zeta,omega_n_rad_s,method,pade_order,dt_s,tau_cr_s,omega_cr_rad_s,critical_mode", l[0].c_str());
 
@@ -621,7 +556,7 @@ TEST(Cli, DesignedMassReproducesItsTargetThroughCriticalDelay) {
   const json& designs = doc.at("designs");
   LONGS_EQUAL(2, designs.size());
   for (const json& d : designs) {
-    std::string model = read_text(std::string(RTHS_SOURCE_DIR) + "/examples/experiment_frame.toml");
+    std::string model = read_file(rths::test::source_path("examples/experiment_frame.toml"));
     const std::string from = "mass_kg = 5.28                # mN";
     const std::size_t at = model.find(from);
     CHECK(at != std::string::npos);

@@ -1,6 +1,7 @@
 // The firmware controller core: Gui-lambda integration, compensation, delay estimation and the
 // state machine.
 
+#include <limits>
 #include <Eigen/Dense>
 #include <cmath>
 #include <complex>
@@ -127,7 +128,7 @@ TEST(GuiLambda, ConfigureRejectsBadInputs) {
   p.lambda = 4;
   p.mass(0, 0) = 0.0;
   CHECK_TRUE(s.configure(p) == ConfigureResult::singular_mass);
-  p.mass(0, 0) = NAN;
+  p.mass(0, 0) = std::numeric_limits<double>::quiet_NaN();
   CHECK_TRUE(s.configure(p) == ConfigureResult::not_finite);
 }
 

@@ -7,7 +7,9 @@
 #include <sstream>
 #include <string>
 
+#include "paths.hpp"
 #include "command_runner.hpp"
+#include "test_files.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -15,17 +17,14 @@ namespace {
 
 using Result = rths::test::CommandResult;
 
-Result controller(const std::string& args, const std::string& dir) { return rths::test::run_command(RTHS_CONTROLLER_EXE, args, dir); }
+Result controller(const std::string& args) { return rths::test::run_command(rths::test::kControllerExe, args); }
 
 }  // namespace
 
 TEST_GROUP(ControllerCli) {
-  std::string dir;
-  void setup() override {
-    char tmpl[] = "/tmp/rths_controller_cli_XXXXXX";
-    dir = mkdtemp(tmpl);
-  }
-  void teardown() override { std::filesystem::remove_all(dir); }
+  rths::test::TempDir tmp{"rths_controller_cli"};
+  const std::string& dir = tmp.path();
+  void setup() override { CHECK_TEXT(tmp.ok(), "mkdtemp failed"); }
   std::string plan(const std::string& body) {
     std::ofstream(dir + "/plan.toml") << body;
     return dir + "/plan.toml";
@@ -34,41 +33,40 @@ TEST_GROUP(ControllerCli) {
 
 TEST(ControllerCli, ARunPlanIsReadUpToTheBus) {
   // Every setting comes from the plan; the run stops where it needs the (absent) interface.
-  const std::string p = plan(std::string("model = \"") + RTHS_SOURCE_DIR + "/examples/paper_2dof.toml\"\n"
+  const std::string p = plan("model = \"" + rths::test::source_path("examples/paper_2dof.toml") + "\"\n"
                              "can = \"rthsnone0\"\nexcitation = \"sine-sweep\"\ninterlock = \"off\"\nduration-s = 2.0\n");
-  const Result r = controller("--plan '" + p + "'", dir);
+  const Result r = controller("--plan '" + p + "'");
   LONGS_EQUAL(4, r.code);
   CHECK_TEXT(r.output.find("rthsnone0") != std::string::npos, r.output.c_str());
 }
 
 TEST(ControllerCli, AnUnknownPlanSettingIsNamed) {
-  const std::string p = plan(std::string("model = \"") + RTHS_SOURCE_DIR + "/examples/paper_2dof.toml\"\n"
+  const std::string p = plan("model = \"" + rths::test::source_path("examples/paper_2dof.toml") + "\"\n"
                              "excitation = \"sine-sweep\"\ninterlok = \"off\"\n");
-  const Result r = controller("--plan '" + p + "'", dir);
+  const Result r = controller("--plan '" + p + "'");
   LONGS_EQUAL(2, r.code);
   CHECK_TEXT(r.output.find("interlok") != std::string::npos, r.output.c_str());
 }
 
 TEST(ControllerCli, InterlockOnWithoutALimitIsRefusedBeforeTheBus) {
-  const Result r = controller(std::string("'") + RTHS_SOURCE_DIR + "/examples/paper_2dof.toml' --excitation sine-sweep", dir);
+  const Result r = controller("'" + rths::test::source_path("examples/paper_2dof.toml") + "' --excitation sine-sweep");
   LONGS_EQUAL(2, r.code);
   CHECK_TEXT(r.output.find("--limit") != std::string::npos, r.output.c_str());
 }
 
 TEST(ControllerCli, AMissingLimitFileIsNamed) {
-  const Result r = controller(std::string("'") + RTHS_SOURCE_DIR + "/examples/paper_2dof.toml' --excitation sine-sweep --limit '" +
-                                  dir + "/missing.json'",
-                              dir);
+  const Result r = controller("'" + rths::test::source_path("examples/paper_2dof.toml") + "' --excitation sine-sweep --limit '" +
+                                  dir + "/missing.json'");
   LONGS_EQUAL(2, r.code);
   CHECK_TEXT(r.output.find("missing.json") != std::string::npos, r.output.c_str());
 }
 
 TEST(ControllerCli, ALimitForAnotherTimeStepIsRefusedToArmBeforeTheBus) {
-  const std::string model = std::string(RTHS_SOURCE_DIR) + "/examples/paper_2dof.toml";
-  const std::string make = rths::test::program_command(RTHS_ANALYZE_EXE) + " limit '" + model + "' --dt 0.0048828125 --margin-s 0.001 --out '" +
+  const std::string model = rths::test::source_path("examples/paper_2dof.toml");
+  const std::string make = rths::test::program_command(rths::test::kAnalyzeExe) + " limit '" + model + "' --dt 0.0048828125 --margin-s 0.001 --out '" +
                            dir + "/limit.json' >/dev/null 2>&1";
   LONGS_EQUAL(0, std::system(make.c_str()));
-  const Result r = controller("'" + model + "' --dt 0.00048828125 --excitation sine-sweep --can rthsnone0 --limit '" + dir + "/limit.json'", dir);
+  const Result r = controller("'" + model + "' --dt 0.00048828125 --excitation sine-sweep --can rthsnone0 --limit '" + dir + "/limit.json'");
   LONGS_EQUAL(3, r.code);  // refused to arm, with the reason; the bus was never opened
   CHECK_TEXT(r.output.find("refused to arm") != std::string::npos, r.output.c_str());
   CHECK_TEXT(r.output.find("rthsnone0") == std::string::npos, r.output.c_str());

@@ -1,6 +1,7 @@
 // Every state-machine transition and every protection of the controller, and the proof that a
 // whole test (arm, run, trip or finish, ramp, reset) uses no heap after configure().
 
+#include <limits>
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -218,7 +219,7 @@ TEST(ControllerStates, ConfigureRefusesEveryBadSettingAndChangesNothing) {
   std::vector<std::pair<const char*, void (*)(ControllerConfig&)>> bad = {
       {"polynomial_order -1", [](ControllerConfig& c) { c.polynomial_order = -1; }},
       {"polynomial_order 4", [](ControllerConfig& c) { c.polynomial_order = 4; }},
-      {"ramp_time_s NaN", [](ControllerConfig& c) { c.ramp_time_s = NAN; }},
+      {"ramp_time_s NaN", [](ControllerConfig& c) { c.ramp_time_s = std::numeric_limits<double>::quiet_NaN(); }},
       {"stroke_limit_m 0", [](ControllerConfig& c) { c.stroke_limit_m = 0.0; }},
       {"force_limit_N -1", [](ControllerConfig& c) { c.force_limit_N = -1.0; }},
       {"stale_feedback_ticks 0", [](ControllerConfig& c) { c.stale_feedback_ticks = 0; }},
@@ -257,7 +258,7 @@ TEST(ControllerStates, NotFiniteForceTrips) {
   f->arm_and_start();
   f->run(100);
   TickInput<1> in = f->plant.feedback(0.0);
-  in.measured_force_N(0) = NAN;
+  in.measured_force_N(0) = std::numeric_limits<double>::quiet_NaN();
   f->ctl.tick(in);
   expect_trip(*f, TripReason::not_finite);
 }

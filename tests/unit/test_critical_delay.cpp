@@ -1,6 +1,7 @@
 // The critical-delay methods against the paper's published values, against the paper's
 // Table 3 characteristic polynomial, and against an independent swept root locus.
 
+#include <limits>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -81,7 +82,7 @@ TEST(PaperModel, PadeConvergesToExactAndPade1Overestimates) {
   DOUBLES_EQUAL(6.2300 * kMs, exact, 0.0001 * kMs);
   const double p1 = tau_of(s, Domain::continuous, DelayKind::pade, 0.0, 1).tau_cr_s;
   CHECK_TRUE(p1 > exact);
-  double prev_err = INFINITY;
+  double prev_err = std::numeric_limits<double>::infinity();
   for (int n = 1; n <= 4; ++n) {
     const double err = std::abs(tau_of(s, Domain::continuous, DelayKind::pade, 0.0, n).tau_cr_s - exact);
     CHECK_TRUE(err < prev_err || err < 1e-12);
@@ -147,7 +148,7 @@ TEST(PaperTable3, PolesFromThePrintedPolynomialMatchOurLocus) {
   std::vector<cd> b = closed_loop_poles(discrete_loop(f, dt, 4.0), DelayModel{Domain::discrete, DelayKind::pade, 1, dt}, tau);
   LONGS_EQUAL(a.size(), b.size());
   for (const cd& p : a) {
-    double best = INFINITY;
+    double best = std::numeric_limits<double>::infinity();
     for (const cd& q : b) best = std::min(best, std::abs(p - q));
     CHECK_TRUE(best < 1e-9);
   }

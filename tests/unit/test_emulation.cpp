@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "paths.hpp"
 #include "emulation.hpp"
 #include "excitation.hpp"
 #include "frame_matrices.hpp"
@@ -21,13 +22,13 @@ using namespace rths;
 namespace {
 
 analysis::FrameModel paper_model(double dt) {
-  analysis::FrameModel m = analysis::load_model_file(RTHS_SOURCE_DIR "/examples/paper_2dof.toml");
+  analysis::FrameModel m = analysis::load_model_file(rths::test::source_path("examples/paper_2dof.toml"));
   m.integration.dt_s = dt;
   return m;
 }
 
 sim::GroundMotion el_centro() {
-  return sim::scale_to_pga(sim::read_ground_motion_csv(RTHS_SHARED_DIR "/data/ground_motions/elcentro_1940_ns_chopra.csv"), 0.5);
+  return sim::scale_to_pga(sim::read_ground_motion_csv(rths::test::data_path("ground_motions/elcentro_1940_ns_chopra.csv")), 0.5);
 }
 
 // Growth rate [1/s] of |x| from the peaks of the last part of a free response.

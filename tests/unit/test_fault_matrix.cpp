@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "paths.hpp"
 #include "actuator_loop.hpp"
 #include "limit_command.hpp"
 
@@ -26,7 +27,7 @@ sim::ActuatorNodeConfig two_ms() {
 }
 
 limit::LimitArtifact paper_limit() {
-  analysis::FrameModel m = analysis::load_model_file(RTHS_SOURCE_DIR "/examples/paper_2dof.toml");
+  analysis::FrameModel m = analysis::load_model_file(rths::test::source_path("examples/paper_2dof.toml"));
   m.integration.dt_s = kLoopDt;
   return analysis::build_limit(m, kLoopDt, 0.001, 1).artifact;
 }

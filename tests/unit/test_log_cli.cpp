@@ -10,10 +10,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "paths.hpp"
 #include "rths/hal/candump_format.hpp"
 #include "rths/protocol/messages.hpp"
 
 #include "command_runner.hpp"
+#include "test_files.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -23,7 +25,7 @@ namespace {
 
 using Result = rths::test::CommandResult;
 
-Result rths_log(const std::string& args, const std::string& dir) { return rths::test::run_command(RTHS_LOG_EXE, args, dir); }
+Result rths_log(const std::string& args) { return rths::test::run_command(rths::test::kLogExe, args); }
 
 // 40 ticks of command (T) and feedback (R) frames, every 5th feedback with a bad CRC, frame 20's
 // feedback missing; written with the formatter the log writer uses.
@@ -60,17 +62,14 @@ std::string write_log(const std::string& path) {
 }  // namespace
 
 TEST_GROUP(LogCli) {
-  std::string dir;
-  void setup() override {
-    char tmpl[] = "/tmp/rths_log_cli_XXXXXX";
-    dir = mkdtemp(tmpl);
-  }
-  void teardown() override { std::filesystem::remove_all(dir); }
+  rths::test::TempDir tmp{"rths_log_cli"};
+  const std::string& dir = tmp.path();
+  void setup() override { CHECK_TEXT(tmp.ok(), "mkdtemp failed"); }
 };
 
 TEST(LogCli, SummaryCountsFramesBadCrcAndGaps) {
   const std::string log = write_log(dir + "/run.log");
-  const Result r = rths_log("summary --json '" + log + "'", dir);
+  const Result r = rths_log("summary --json '" + log + "'");
   LONGS_EQUAL(0, r.code);
   const auto j = nlohmann::json::parse(r.output);
   LONGS_EQUAL(79, j["frames"].get<int>());
@@ -90,7 +89,7 @@ TEST(LogCli, SummaryCountsFramesBadCrcAndGaps) {
 
 TEST(LogCli, DecodeGivesTheEncodedValues) {
   const std::string log = write_log(dir + "/run.log");
-  const Result r = rths_log("decode '" + log + "' --message Feedback1 --out '" + dir + "/fb.csv'", dir);
+  const Result r = rths_log("decode '" + log + "' --message Feedback1 --out '" + dir + "/fb.csv'");
   LONGS_EQUAL(0, r.code);
   std::ifstream in(dir + "/fb.csv");
   std::string header, row;
@@ -107,7 +106,7 @@ TEST(LogCli, AMalformedLineNamesFileLineAndColumnAndWritesNothing) {
     std::ofstream app(log, std::ios::app);
     app << "(1700000001.000000) vcan0 100#0G\n";
   }
-  const Result r = rths_log("decode '" + log + "' --out '" + dir + "/out.csv'", dir);
+  const Result r = rths_log("decode '" + log + "' --out '" + dir + "/out.csv'");
   LONGS_EQUAL(2, r.code);
   CHECK_TEXT(r.output.find("run.log:80:") != std::string::npos, ("output: " + r.output).c_str());
   CHECK_TEXT(r.output.find("hex") != std::string::npos, r.output.c_str());

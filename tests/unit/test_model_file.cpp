@@ -1,4 +1,5 @@
 // Model-file reader: the paper's 2-DOF model, the format's options, one test per error class.
+#include "paths.hpp"
 #include "model_file.hpp"
 
 #include <cmath>
@@ -166,14 +167,14 @@ TEST(ModelFile, FloorOverrideForTestedColumn) {
 }
 
 TEST(ModelFile, ExampleFilesLoad) {
-  const FrameModel paper = load_model_file(RTHS_SOURCE_DIR "/examples/paper_2dof.toml");
+  const FrameModel paper = load_model_file(rths::test::source_path("examples/paper_2dof.toml"));
   STRCMP_EQUAL("paper 2-DOF", paper.name.c_str());
   DOUBLES_EQUAL(10.0 / 2048.0, paper.integration.dt_s, 0.0);
   LONGS_EQUAL(2, paper.stories.size());
   CHECK_RELATIVE(100.0 * pi * pi, paper.stories[1].stiffness_N_per_m);
   CHECK(paper.stories[1].story == Substructure::physical);
 
-  const FrameModel experiment = load_model_file(RTHS_SOURCE_DIR "/examples/experiment_frame.toml");
+  const FrameModel experiment = load_model_file(rths::test::source_path("examples/experiment_frame.toml"));
   DOUBLES_EQUAL(1.0 / 2048.0, experiment.integration.dt_s, 0.0);
   LONGS_EQUAL(2, experiment.stories.size());
   const double omega = 2.0 * pi * 5.8;
@@ -307,7 +308,7 @@ TEST(ModelFile, ErrorDelayCannotEnter) {
 }
 
 TEST(ModelFile, ErrorUnreadableFile) {
-  const std::string missing = RTHS_SOURCE_DIR "/examples/no_such_model.toml";
+  const std::string missing = rths::test::source_path("examples/no_such_model.toml");
   try {
     (void)load_model_file(missing);
     FAIL("expected a ModelFileError");
@@ -317,7 +318,7 @@ TEST(ModelFile, ErrorUnreadableFile) {
     LONGS_EQUAL(0, e.line());
   }
   try {
-    (void)load_model_file(RTHS_SOURCE_DIR "/examples");
+    (void)load_model_file(rths::test::source_path("examples"));
     FAIL("expected a ModelFileError");
   } catch (const ModelFileError& e) {
     STRCMP_CONTAINS("it is a directory", e.what());

@@ -3,6 +3,7 @@
 // simulation of the multi-rate loop built from the firmware's and the emulator's own classes,
 // against the firmware's CommandGenerator, and its structural identities and input checks.
 
+#include <limits>
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -242,7 +243,7 @@ TEST(MultiRateRig, RigConvergesToTheLiftedMap) {
   const analysis::MultiRateCriticalDelay r = analysis::multi_rate_critical_delay(stories, loop_of(1, 3, 0, dt));
   const double lifted = std::log(analysis::multi_rate_spectral_radius(stories, loop_of(1, 3, 0, dt), r.tau_cr_s));
   CHECK_TRUE(std::abs(lifted) < 1e-9);
-  double previous = INFINITY;
+  double previous = std::numeric_limits<double>::infinity();
   for (int substeps : {16, 64, 256}) {
     const double err = std::abs(rig_log_rho(stories, dt, r.tau_cr_s, substeps) - lifted);
     CHECK_TRUE(err < previous / 2.0);
@@ -295,7 +296,7 @@ TEST(MultiRateAnalysis, EigenvaluesAreThoseOfATimeSimulationOfTheLoop) {
     const Eigen::VectorXcd poles = ar_poles(d, static_cast<std::size_t>(std::lround(0.5 / step)), stride, 4);
     const std::vector<cd> mu = dominant_eigenvalues(analysis::multi_rate_map(stories, k.lp, k.tau).phi, 4);
     for (const cd& z : poles) {
-      double best = INFINITY;
+      double best = std::numeric_limits<double>::infinity();
       for (const cd& m : mu) best = std::min(best, std::abs(z - std::pow(m, static_cast<double>(stride))));
       CHECK_TRUE(best < 1e-6);
     }
@@ -402,7 +403,7 @@ TEST(MultiRateAnalysis, RejectsBadInputsNamingTheField) {
   check_rejects([&] { analysis::multi_rate_spectral_radius(s, loop_of(10, 3, 10), 0.0); }, "target_latency_ticks");
   check_rejects([&] { analysis::multi_rate_spectral_radius(s, loop_of(10, 3, -1), 0.0); }, "target_latency_ticks");
   check_rejects([&] { analysis::multi_rate_spectral_radius(s, loop_of(1, 3, 0, 0.0), 0.0); }, "tick_s");
-  check_rejects([&] { analysis::multi_rate_spectral_radius(s, loop_of(1, 3, 0, NAN), 0.0); }, "tick_s");
+  check_rejects([&] { analysis::multi_rate_spectral_radius(s, loop_of(1, 3, 0, std::numeric_limits<double>::quiet_NaN()), 0.0); }, "tick_s");
   MultiRateLoop bad_lambda = loop_of(1, 3, 0);
   bad_lambda.lambda = -4.0;
   check_rejects([&] { analysis::multi_rate_critical_delay(s, bad_lambda); }, "lambda");

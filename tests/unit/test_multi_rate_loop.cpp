@@ -9,6 +9,7 @@
 #include <functional>
 #include <vector>
 
+#include "paths.hpp"
 #include "allocation_counter.hpp"
 #include "emulation.hpp"
 #include "excitation.hpp"
@@ -293,7 +294,7 @@ TEST(MultiRateAcceptance, TheInterlockWithAMultiRateLimit) {
   req.controller.substeps = 10;
   req.controller.command_order = 3;
   req.controller.target_latency_ticks = 0;
-  req.ground = sim::scale_to_pga(sim::read_ground_motion_csv(RTHS_SHARED_DIR "/data/ground_motions/elcentro_1940_ns_chopra.csv"), 0.5);
+  req.ground = sim::scale_to_pga(sim::read_ground_motion_csv(rths::test::data_path("ground_motions/elcentro_1940_ns_chopra.csv")), 0.5);
 
   req.limit = analysis::build_limit(model, kTick, margin, 1).artifact;  // single rate: refused
   req.delay_s = 0.0;

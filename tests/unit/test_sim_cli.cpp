@@ -9,7 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "paths.hpp"
 #include "command_runner.hpp"
+#include "test_files.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -17,43 +19,35 @@ namespace {
 
 using Result = rths::test::CommandResult;
 
-Result sim(const std::string& args, const std::string& dir) { return rths::test::run_command(RTHS_SIM_EXE, args, dir); }
+Result sim(const std::string& args) { return rths::test::run_command(rths::test::kSimExe, args); }
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using rths::test::read_file;
 
-const std::string kModel = std::string(RTHS_SOURCE_DIR) + "/examples/paper_2dof.toml";
+const std::string kModel = rths::test::source_path("examples/paper_2dof.toml");
 
 }  // namespace
 
 TEST_GROUP(SimCli) {
-  std::string dir;
-  void setup() override {
-    char tmpl[] = "/tmp/rths_sim_cli_XXXXXX";
-    dir = mkdtemp(tmpl);
-  }
-  void teardown() override { std::filesystem::remove_all(dir); }
+  rths::test::TempDir tmp{"rths_sim_cli"};
+  const std::string& dir = tmp.path();
+  void setup() override { CHECK_TEXT(tmp.ok(), "mkdtemp failed"); }
 };
 
 TEST(SimCli, PaperModeWritesHistorySummaryAndPlot) {
-  const Result r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.0048828125 --out '" + dir + "/run' --json", dir);
+  const Result r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.0048828125 --out '" + dir + "/run' --json");
   LONGS_EQUAL(0, r.code);
-  const nlohmann::json s = nlohmann::json::parse(read_all(dir + "/run/summary.json"));
+  const nlohmann::json s = nlohmann::json::parse(read_file(dir + "/run/summary.json"));
   CHECK_TRUE(s["stable"].get<bool>());
   CHECK_FALSE(s["tripped"].get<bool>());
   LONGS_EQUAL(2, s["peak_abs_disp_m"].size());
   CHECK_TRUE(s["rms_error_vs_target"].get<double>() > 0.0);
-  const std::string csv = read_all(dir + "/run/history.csv");
+  const std::string csv = read_file(dir + "/run/history.csv");
   CHECK_TRUE(csv.rfind("time_s,ground_accel_mps2,x1_m,x2_m\n", 0) == 0);
   CHECK_TRUE(std::filesystem::exists(dir + "/run/displacement.gp"));
 }
 
 TEST(SimCli, RigModeWithTheInterlockNeedsALimit) {
-  const Result r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.002 --mode rig --out '" + dir + "/run'", dir);
+  const Result r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.002 --mode rig --out '" + dir + "/run'");
   LONGS_EQUAL(2, r.code);
   STRCMP_CONTAINS("--limit", r.output.c_str());
   CHECK_FALSE(std::filesystem::exists(dir + "/run"));  // nothing written
@@ -61,16 +55,16 @@ TEST(SimCli, RigModeWithTheInterlockNeedsALimit) {
 
 TEST(SimCli, BadInputsAreNamedAndExit2) {
   std::ofstream(dir + "/bad.csv") << "time,accel\n0,0\n0.02,0.1\n";
-  Result r = sim("emulate '" + kModel + "' --excitation '" + dir + "/bad.csv' --delay-s 0 --out '" + dir + "/run'", dir);
+  Result r = sim("emulate '" + kModel + "' --excitation '" + dir + "/bad.csv' --delay-s 0 --out '" + dir + "/run'");
   LONGS_EQUAL(2, r.code);
   STRCMP_CONTAINS("bad.csv:1", r.output.c_str());
   STRCMP_CONTAINS("time_s,accel_g", r.output.c_str());
-  r = sim("emulate '" + dir + "/missing.toml' --excitation sine-sweep --delay-s 0 --out '" + dir + "/run'", dir);
+  r = sim("emulate '" + dir + "/missing.toml' --excitation sine-sweep --delay-s 0 --out '" + dir + "/run'");
   LONGS_EQUAL(2, r.code);
   STRCMP_CONTAINS("missing.toml", r.output.c_str());
-  r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s -1 --out '" + dir + "/run'", dir);
+  r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s -1 --out '" + dir + "/run'");
   LONGS_EQUAL(2, r.code);
-  r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0 --compensation poly:7 --out '" + dir + "/run'", dir);
+  r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0 --compensation poly:7 --out '" + dir + "/run'");
   LONGS_EQUAL(2, r.code);
   STRCMP_CONTAINS("poly:7", r.output.c_str());
   CHECK_FALSE(std::filesystem::exists(dir + "/run"));

@@ -7,7 +7,7 @@
 //     ip link add dev vcan0 type vcan && ip link set vcan0 mtu 72 up
 // Every test of the group fails with that instruction when the interface is missing. ctest does
 // not register this group with the unit tests (tests/CMakeLists.txt RTHS_HIL_TEST_GROUPS); it runs
-// under the hil label, in the VM: rths_unit_tests -sg SocketCan.
+// under the hil label, in the VM: rths_hal_tests -sg SocketCan.
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <linux/can/raw.h>

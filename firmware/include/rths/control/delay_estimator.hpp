@@ -11,8 +11,9 @@
 // plain -e/s step has near the turning points. The step is rate-limited, the estimate clamped to
 // [tau_min, tau_max], and frozen while |s| or sqrt(<s^2>) is below min_slope (the motion is too
 // small or too slow to tell the delay from noise).
-// Cost: O(1) per tick. Scalar is float or double (a host or FPU concern; the estimate is a
-// supervisory quantity, computed in floating point also by the fixed-point controller).
+// Cost: O(1) per tick. Capacity: the samples of reference history kept (the longest delay it can
+// estimate is Capacity ticks). It computes in double whatever the controller's Scalar: the estimate
+// is a supervisory quantity, in floating point also in the fixed-point controller.
 
 #include <algorithm>
 #include <cmath>

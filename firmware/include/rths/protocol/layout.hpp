@@ -1,7 +1,7 @@
 #pragma once
 // Identifiers, bit layouts and timing of the rths CAN protocol (docs/protocol.md is the prose
 // version; firmware/protocol/rths.dbc the tool version, checked against message_specs() by
-// tests/unit/test_protocol.cpp).
+// tests/unit/test_protocol_layout.cpp).
 //
 // Bit numbering is the DBC "Intel" (little-endian, @1) convention: bit b of a frame is bit
 // (b % 8) of byte (b / 8); a field's start is its least significant bit, and a field spanning

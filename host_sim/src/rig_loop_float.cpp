@@ -1,0 +1,6 @@
+// Rig mode's loop for every controller size, Scalar = float (rig_loop.hpp).
+#include "rig_loop.hpp"
+
+namespace rths::sim::rig_loop {
+template RigRun run_sized<float>(int, int, const std::vector<model::Story>&, const RigOptions&);
+}  // namespace rths::sim::rig_loop

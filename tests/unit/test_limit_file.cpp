@@ -1,0 +1,338 @@
+// The limit artifact's JSON and C++ header forms (analysis_tool/src/limit_file.*): keys, exact
+// round trips of every double, the errors that name the key or path, atomic writes, and a generated
+// header that compiles to the same artifact.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "limit_artifact_samples.hpp"
+#include "limit_file.hpp"
+#include "test_files.hpp"
+#include "paths.hpp"
+
+#include <CppUTest/TestHarness.h>
+
+using namespace rths::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* const kRequiredKeys[] = {
+    "format_version", "tool_version",   "method", "pade_order", "critical_mode",
+    "story_count",    "tau_cr_s",       "omega_cr_rad_s", "margin_s", "dt_s",
+    "lambda",         "substeps",       "command_order",  "target_latency_ticks",
+    "model_sha256",   "integrity_sha256"};
+
+nlohmann::json sample_provenance() {
+  return {{"model_file", "examples/three_story.toml"},
+          {"results", {{"discrete-pade-2", 0.0123}, {"discrete-exact", 0.0125}}}};
+}
+
+// Runs f, which must throw LimitFileError; returns its message ("" if it did not throw).
+template <typename F>
+std::string limit_error(F f) {
+  try {
+    f();
+  } catch (const rths::analysis::LimitFileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+std::string hex_float(double d) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", d);
+  return buf;
+}
+
+}  // namespace
+
+TEST_GROUP(LimitFile){};
+
+TEST(LimitFile, JsonHasTheDocumentedKeys) {
+  const LimitArtifact a = valid_artifact();
+  const nlohmann::json j = rths::analysis::limit_to_json(a, sample_provenance());
+  for (const char* key : kRequiredKeys) CHECK_TRUE(j.contains(key));
+  STRCMP_EQUAL("discrete-pade", j.at("method").get<std::string>().c_str());
+  LONGS_EQUAL(2, j.at("pade_order").get<int>());
+  STRCMP_EQUAL("0.1.0", j.at("tool_version").get<std::string>().c_str());
+  CHECK_EQUAL(a.trip_threshold_s(), j.at("trip_threshold_s").get<double>());
+  STRCMP_EQUAL(hex_of(a.model_sha256).c_str(), j.at("model_sha256").get<std::string>().c_str());
+  CHECK_TRUE(j.at("provenance") == sample_provenance());
+  CHECK_TRUE(contains(j.at("note").get<std::string>(), "provenance"));
+}
+
+TEST(LimitFile, ExactMethodHasNullPadeOrder) {
+  LimitArtifact a = unsealed_artifact();
+  a.method = Method::discrete_exact;
+  a.pade_order = 0;
+  rths::limit::seal(a);
+  const nlohmann::json j = rths::analysis::limit_to_json(a, nlohmann::json::object());
+  STRCMP_EQUAL("discrete-exact", j.at("method").get<std::string>().c_str());
+  CHECK_TRUE(j.at("pade_order").is_null());
+  const LimitArtifact back = rths::analysis::limit_from_json(j);
+  CHECK_TRUE(same_bits(a, back));
+  CHECK_TRUE(arm(back) == ArmCheck::ok);
+}
+
+TEST(LimitFile, JsonTextRoundTripPreservesBitsAndIntegrity) {
+  const LimitArtifact a = valid_artifact();
+  const std::string text = rths::analysis::limit_to_json(a, sample_provenance()).dump(2);
+  const LimitArtifact back = rths::analysis::limit_from_json(nlohmann::json::parse(text));
+  CHECK_TRUE(same_bits(a, back));
+  CHECK_TRUE(arm(back) == ArmCheck::ok);
+}
+
+TEST(LimitFile, JsonRoundTripOfAwkwardDoubles) {
+  // Values whose shortest decimal form is long, tiny, huge, negative zero, subnormal.
+  const double awkward[] = {0.1,
+                            1.0 / 3.0,
+                            std::nextafter(0.0123, 1.0),
+                            -0.0,
+                            5e-324,
+                            std::numeric_limits<double>::min(),
+                            std::numeric_limits<double>::max(),
+                            -123456.789e200,
+                            with_bit_flipped(37.5, 0)};
+  for (double d : awkward) {
+    LimitArtifact a = unsealed_artifact();
+    a.omega_cr_rad_s = d;
+    rths::limit::seal(a);
+    const std::string text = rths::analysis::limit_to_json(a, nullptr).dump();
+    CHECK_TRUE(same_bits(a, rths::analysis::limit_from_json(nlohmann::json::parse(text))));
+  }
+  // And a sweep of pseudo-random finite bit patterns (fixed seed, xorshift).
+  std::uint64_t state = 0x9e3779b97f4a7c15u;
+  for (int i = 0; i < 500; ++i) {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    const double d = std::bit_cast<double>(state);
+    if (!std::isfinite(d)) continue;
+    LimitArtifact a = unsealed_artifact();
+    a.omega_cr_rad_s = d;
+    const std::string text = rths::analysis::limit_to_json(a, nullptr).dump();
+    CHECK_TRUE(same_bits(a, rths::analysis::limit_from_json(nlohmann::json::parse(text))));
+  }
+}
+
+TEST(LimitFile, NonFiniteDoublesAreRefusedOnOutput) {
+  LimitArtifact a = valid_artifact();
+  a.tau_cr_s = std::numeric_limits<double>::infinity();
+  CHECK_THROWS(std::invalid_argument, rths::analysis::limit_to_json(a, nullptr));
+  CHECK_THROWS(std::invalid_argument, rths::analysis::limit_to_header(a, "m.toml"));
+}
+
+TEST(LimitFile, MissingKeyErrorNamesTheKey) {
+  const nlohmann::json good = rths::analysis::limit_to_json(valid_artifact(), nullptr);
+  for (const char* key : kRequiredKeys) {
+    nlohmann::json j = good;
+    j.erase(key);
+    const std::string message = limit_error([&] { rths::analysis::limit_from_json(j); });
+    CHECK_TRUE(contains(message, std::string("'") + key + "'"));
+    CHECK_TRUE(contains(message, "missing"));
+  }
+  // Derived and informational keys are optional.
+  nlohmann::json j = good;
+  j.erase("trip_threshold_s");
+  j.erase("provenance");
+  j.erase("note");
+  CHECK_TRUE(arm(rths::analysis::limit_from_json(j)) == ArmCheck::ok);
+}
+
+TEST(LimitFile, MistypedKeyErrorNamesTheKey) {
+  const nlohmann::json good = rths::analysis::limit_to_json(valid_artifact(), nullptr);
+  struct Case {
+    const char* key;
+    nlohmann::json value;
+  };
+  const Case cases[] = {
+      {"format_version", "1"},
+      {"format_version", 1.0},
+      {"format_version", -1},
+      {"format_version", 4294967296ull},
+      {"tool_version", 1},
+      {"tool_version", "0123456789abcdef"},  // 16 characters leave no room for the NUL
+      {"method", "pade"},
+      {"method", 1},
+      {"pade_order", "2"},
+      {"pade_order", 256},
+      {"pade_order", -1},
+      {"critical_mode", 65536},
+      {"critical_mode", true},
+      {"story_count", nullptr},
+      {"tau_cr_s", "0.0123"},
+      {"tau_cr_s", nullptr},
+      {"omega_cr_rad_s", nlohmann::json::array()},
+      {"margin_s", false},
+      {"dt_s", nlohmann::json::object()},
+      {"lambda", "4"},
+      {"model_sha256", std::string(63, 'a')},
+      {"model_sha256", std::string(63, 'a') + "g"},
+      {"integrity_sha256", 0},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = good;
+    j[c.key] = c.value;
+    const std::string message = limit_error([&] { rths::analysis::limit_from_json(j); });
+    CHECK_TRUE(contains(message, std::string("'") + c.key + "'"));
+  }
+  CHECK_TRUE(contains(limit_error([] { rths::analysis::limit_from_json(nlohmann::json::array()); }),
+                      "object"));
+}
+
+TEST(LimitFile, IntegerValuedDoublesMayBeWrittenAsIntegers) {
+  nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
+  j["lambda"] = 4;  // how a person would type it
+  CHECK_TRUE(arm(rths::analysis::limit_from_json(j)) == ArmCheck::ok);
+}
+
+TEST(LimitFile, ReaderDoesNotVerifyIntegrity) {
+  nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
+  j["tau_cr_s"] = 1.0;
+  const LimitArtifact edited = rths::analysis::limit_from_json(j);
+  CHECK_TRUE(arm(edited) == ArmCheck::integrity_mismatch);
+}
+
+TEST(LimitFile, WriteAndReadFile) {
+  const TempDir dir;
+  const std::string path = dir.file("limit.json");
+  const LimitArtifact a = valid_artifact();
+  rths::analysis::write_file_atomically(path, "old content that is longer than nothing");
+  const std::string text = rths::analysis::limit_to_json(a, sample_provenance()).dump(2) + "\n";
+  rths::analysis::write_file_atomically(path, text);
+  CHECK_TRUE(read_file(path) == text);  // fully replaced, not overwritten in place
+  const LimitArtifact back = rths::analysis::read_limit_file(path);
+  CHECK_TRUE(same_bits(a, back));
+  // No temporary files left behind.
+  LONGS_EQUAL(1, std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()));
+}
+
+TEST(LimitFile, FileErrorsNameThePathAndKey) {
+  const TempDir dir;
+  const std::string missing = dir.file("no_such.json");
+  CHECK_TRUE(contains(limit_error([&] { rths::analysis::read_limit_file(missing); }), missing));
+
+  const std::string broken = dir.file("broken.json");
+  rths::analysis::write_file_atomically(broken, "{\"format_version\": ");
+  const std::string parse_message =
+      limit_error([&] { rths::analysis::read_limit_file(broken); });
+  CHECK_TRUE(contains(parse_message, broken));
+  CHECK_TRUE(contains(parse_message, "JSON"));
+
+  // A number too large for a double is bad JSON for us too, not an escaping library exception
+  // (found by fuzz_limit_artifact).
+  const std::string huge = dir.file("huge.json");
+  rths::analysis::write_file_atomically(huge, "{\"dt_s\": 0.0347e9681}");
+  const std::string huge_message = limit_error([&] { rths::analysis::read_limit_file(huge); });
+  CHECK_TRUE(contains(huge_message, huge));
+  CHECK_TRUE(contains(huge_message, "not valid JSON"));
+  CHECK_TRUE(contains(huge_message, "number overflow"));
+
+  nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
+  j["dt_s"] = "fast";
+  const std::string typed = dir.file("typed.json");
+  rths::analysis::write_file_atomically(typed, j.dump());
+  const std::string key_message = limit_error([&] { rths::analysis::read_limit_file(typed); });
+  CHECK_TRUE(contains(key_message, typed));
+  CHECK_TRUE(contains(key_message, "'dt_s'"));
+}
+
+TEST(LimitFile, AtomicWriteFailureNamesThePath) {
+  const TempDir dir;
+  const std::string path = dir.file("missing_dir/limit.json");
+  try {
+    rths::analysis::write_file_atomically(path, "x");
+    FAIL("expected std::runtime_error");
+  } catch (const std::runtime_error& e) {
+    CHECK_TRUE(contains(e.what(), path));
+  }
+}
+
+TEST(LimitFile, HeaderHoldsExactHexFloatsAndDigests) {
+  const LimitArtifact a = valid_artifact();
+  const std::string header = rths::analysis::limit_to_header(a, "examples/three_story.toml");
+  CHECK_TRUE(contains(header, "#pragma once"));
+  CHECK_TRUE(contains(header, "#include \"rths/limit/limit_artifact.hpp\""));
+  CHECK_TRUE(contains(header, "namespace rths::generated"));
+  CHECK_TRUE(contains(header, "inline constexpr rths::limit::LimitArtifact kLimitArtifact"));
+  CHECK_TRUE(contains(header, "Generated by rths-analyze"));
+  CHECK_TRUE(contains(header, "examples/three_story.toml"));
+  CHECK_TRUE(contains(header, ".tau_cr_s = 0x1.930be0ded288dp-7,"));  // 0.0123
+  CHECK_TRUE(contains(header, ".omega_cr_rad_s = 0x1.2cp+5,"));       // 37.5
+  CHECK_TRUE(contains(header, ".margin_s = " + hex_float(a.margin_s) + ","));
+  CHECK_TRUE(contains(header, ".dt_s = 0x1p-10,"));
+  CHECK_TRUE(contains(header, ".lambda = 0x1p+2,"));
+  CHECK_TRUE(contains(header, ".method = rths::limit::Method::discrete_pade,"));
+  char first_bytes[32];
+  std::snprintf(first_bytes, sizeof first_bytes, "{{0x%02x, 0x%02x", a.integrity_sha256[0],
+                a.integrity_sha256[1]);
+  CHECK_TRUE(contains(header, std::string(".integrity_sha256 = ") + first_bytes));
+}
+
+TEST(LimitFile, HeaderCommentCannotBeBrokenByTheModelName) {
+  const std::string header =
+      rths::analysis::limit_to_header(valid_artifact(), "evil\nint x = 1;\\");
+  CHECK_FALSE(contains(header, "\nint x = 1;"));
+  CHECK_TRUE(contains(header, "evil?int x = 1;\\\""));  // quoted: no line splice
+}
+
+TEST(LimitFile, GeneratedHeaderCompilesAndEqualsTheOriginal) {
+  const TempDir dir;
+  const LimitArtifact a = valid_artifact();
+  CHECK_TRUE(arm(a) == ArmCheck::ok);
+  rths::analysis::write_file_atomically(dir.file("limit_generated.hpp"),
+                                        rths::analysis::limit_to_header(a, "reference model"));
+
+  // static_asserts on every field, with expected values written independently of the
+  // generator: integers in decimal, doubles as their bit patterns.
+  std::string probe =
+      "#include <bit>\n#include <cstdint>\n#include \"limit_generated.hpp\"\n"
+      "constexpr const auto& k = rths::generated::kLimitArtifact;\n";
+  const auto expect = [&probe](const std::string& condition) {
+    probe += "static_assert(" + condition + ");\n";
+  };
+  expect("k.format_version == " + std::to_string(a.format_version));
+  for (std::size_t i = 0; i < a.tool_version.size(); ++i) {
+    expect("k.tool_version[" + std::to_string(i) + "] == " +
+           std::to_string(static_cast<int>(a.tool_version[i])));
+  }
+  expect("k.method == rths::limit::Method::discrete_pade");
+  expect("k.pade_order == " + std::to_string(a.pade_order));
+  expect("k.critical_mode == " + std::to_string(a.critical_mode));
+  expect("k.story_count == " + std::to_string(a.story_count));
+  const std::pair<const char*, double> doubles[] = {{"tau_cr_s", a.tau_cr_s},
+                                                    {"omega_cr_rad_s", a.omega_cr_rad_s},
+                                                    {"margin_s", a.margin_s},
+                                                    {"dt_s", a.dt_s},
+                                                    {"lambda", a.lambda}};
+  for (const auto& [name, value] : doubles) {
+    expect(std::string("std::bit_cast<std::uint64_t>(k.") + name + ") == " +
+           std::to_string(bits(value)) + "ull");
+  }
+  expect("k.tau_cr_s == 0.0123");  // and as the decimal literal the test started from
+  for (std::size_t i = 0; i < 32; ++i) {
+    expect("k.model_sha256[" + std::to_string(i) + "] == " + std::to_string(a.model_sha256[i]));
+    expect("k.integrity_sha256[" + std::to_string(i) + "] == " +
+           std::to_string(a.integrity_sha256[i]));
+  }
+  const std::string probe_path = dir.file("probe.cpp");
+  rths::analysis::write_file_atomically(probe_path, probe);
+
+  // Same flags as the firmware must live with.
+  const std::string command =
+      "${CXX:-c++} -std=c++20 -fsyntax-only -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic "
+      "-Werror -I'" + rths::test::source_path("firmware/include") + "' -I'" + rths::test::kGeneratedIncludeDir + "' -I'" +
+      dir.path() + "' '" + probe_path + "'";
+  LONGS_EQUAL(0, std::system(command.c_str()));
+}
