@@ -19,6 +19,8 @@ using Result = rths::test::CommandResult;
 
 Result controller(const std::string& args) { return rths::test::run_command(rths::test::kControllerExe, args); }
 
+const std::string kModel = rths::test::source_path("examples/paper_2dof.toml");
+
 }  // namespace
 
 TEST_GROUP(ControllerCli) {
@@ -33,7 +35,7 @@ TEST_GROUP(ControllerCli) {
 
 TEST(ControllerCli, ARunPlanIsReadUpToTheBus) {
   // Every setting comes from the plan; the run stops where it needs the (absent) interface.
-  const std::string p = plan("model = \"" + rths::test::source_path("examples/paper_2dof.toml") + "\"\n"
+  const std::string p = plan("model = \"" + kModel + "\"\n"
                              "can = \"rthsnone0\"\nexcitation = \"sine-sweep\"\ninterlock = \"off\"\nduration-s = 2.0\n");
   const Result r = controller("--plan '" + p + "'");
   LONGS_EQUAL(4, r.code);
@@ -41,7 +43,7 @@ TEST(ControllerCli, ARunPlanIsReadUpToTheBus) {
 }
 
 TEST(ControllerCli, AnUnknownPlanSettingIsNamed) {
-  const std::string p = plan("model = \"" + rths::test::source_path("examples/paper_2dof.toml") + "\"\n"
+  const std::string p = plan("model = \"" + kModel + "\"\n"
                              "excitation = \"sine-sweep\"\ninterlok = \"off\"\n");
   const Result r = controller("--plan '" + p + "'");
   LONGS_EQUAL(2, r.code);
@@ -49,20 +51,20 @@ TEST(ControllerCli, AnUnknownPlanSettingIsNamed) {
 }
 
 TEST(ControllerCli, InterlockOnWithoutALimitIsRefusedBeforeTheBus) {
-  const Result r = controller("'" + rths::test::source_path("examples/paper_2dof.toml") + "' --excitation sine-sweep");
+  const Result r = controller("'" + kModel + "' --excitation sine-sweep");
   LONGS_EQUAL(2, r.code);
   CHECK_TEXT(r.output.find("--limit") != std::string::npos, r.output.c_str());
 }
 
 TEST(ControllerCli, AMissingLimitFileIsNamed) {
-  const Result r = controller("'" + rths::test::source_path("examples/paper_2dof.toml") + "' --excitation sine-sweep --limit '" +
+  const Result r = controller("'" + kModel + "' --excitation sine-sweep --limit '" +
                                   dir + "/missing.json'");
   LONGS_EQUAL(2, r.code);
   CHECK_TEXT(r.output.find("missing.json") != std::string::npos, r.output.c_str());
 }
 
 TEST(ControllerCli, ALimitForAnotherTimeStepIsRefusedToArmBeforeTheBus) {
-  const std::string model = rths::test::source_path("examples/paper_2dof.toml");
+  const std::string& model = kModel;
   const std::string make = rths::test::program_command(rths::test::kAnalyzeExe) + " limit '" + model + "' --dt 0.0048828125 --margin-s 0.001 --out '" +
                            dir + "/limit.json' >/dev/null 2>&1";
   LONGS_EQUAL(0, std::system(make.c_str()));
