@@ -17,12 +17,14 @@ bash scripts/setup.sh
 if command -v ccache >/dev/null; then
   export CMAKE_CXX_COMPILER_LAUNCHER=ccache
   export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
-  export CCACHE_SLOPPINESS=include_file_mtime,include_file_ctime,time_macros
+  export CCACHE_SLOPPINESS=include_file_mtime,include_file_ctime,time_macros,pch_defines
 fi
 
 if [ "${1:-}" = --quick ]; then
+  # Precompiled headers on here, ccache or not: this tree stays where it is, so its precompiled
+  # headers are cache hits for it too.
   cmake -S . -B build-quick -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 -DRTHS_WERROR=ON \
-    -DRTHS_BUILD_BENCHMARKS=OFF -DRTHS_BUILD_CHECKS=OFF -DRTHS_HIL=OFF >/dev/null
+    -DRTHS_BUILD_BENCHMARKS=OFF -DRTHS_BUILD_CHECKS=OFF -DRTHS_HIL=OFF -DRTHS_PCH=ON >/dev/null
   cmake --build build-quick -j"$jobs"
   exec ctest --test-dir build-quick --output-on-failure -L '^unit$' -j"$jobs"
 fi

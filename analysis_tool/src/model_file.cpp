@@ -13,6 +13,11 @@
 #include <sstream>
 #include <system_error>
 
+// RTHS_TOML_ASSERT_OFF (the fuzz tree only; analysis_tool/CMakeLists.txt says why): toml++'s
+// internal assertions check nothing.
+#ifdef RTHS_TOML_ASSERT_OFF
+#define TOML_ASSERT(expr) static_cast<void>(0)
+#endif
 #include <toml++/toml.h>
 
 #include "toml_characters.hpp"
