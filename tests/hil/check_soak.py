@@ -8,10 +8,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from hil_common import COMMAND_ID, FEEDBACK_ID, Checks, LogCounts, load_json  # noqa: E402
-
-COMMAND, FEEDBACK = COMMAND_ID, FEEDBACK_ID
-
+from hil_common import COMMAND_ID as COMMAND, FEEDBACK_ID as FEEDBACK, Checks, LogCounts, load_json  # noqa: E402
 
 def main():
     ap = argparse.ArgumentParser()
