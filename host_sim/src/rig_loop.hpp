@@ -50,9 +50,9 @@ RigRun run(const std::vector<model::Story>& stories, const RigOptions& opt) {
 
   const long ticks = std::lround(opt.duration_s / opt.dt_s) + std::lround((opt.controller.ramp_time_s + 0.05) / opt.dt_s);
   const long finish_tick = std::lround(opt.duration_s / opt.dt_s);
+  Eigen::VectorXd u, du;
   for (long k = 0; k <= ticks; ++k) {
     const double t = static_cast<double>(k) * opt.dt_s;
-    Eigen::VectorXd u, du;
     positions(t, u, du);
     const Eigen::VectorXd f = specimen.forces(u, du);
     control::TickInput<R> in;
@@ -80,6 +80,7 @@ RigRun run(const std::vector<model::Story>& stories, const RigOptions& opt) {
       act.advance(ts, h);  // the actuator dynamics advance with the specimen
       specimen.step(ts, h, positions, ground_on_table);
     }
+    act.forget_before(t + opt.dt_s);  // as the actuator node does: what later ticks cannot need
   }
   out.final_state = ctl->state();
   out.trip_reason = ctl->trip_reason();

@@ -69,21 +69,19 @@ void ServoActuator::reference(double t_s, Eigen::VectorXd& r, Eigen::VectorXd& d
 void ServoActuator::position(double t_s, Eigen::VectorXd& u, Eigen::VectorXd& du) const {
   switch (model_.dynamics) {
     case ActuatorDynamics::none: reference(t_s, u, du); return;
-    case ActuatorDynamics::first_order: {
-      Eigen::VectorXd r, dr;
-      reference(t_s, r, dr);
+    case ActuatorDynamics::first_order:
+      reference(t_s, r_, dr_);
       u = y_;
-      du = (r - y_) / model_.time_constant_s;
+      du = (r_ - y_) / model_.time_constant_s;
       return;
-    }
     case ActuatorDynamics::third_order: u = y_, du = dy_; return;
   }
 }
 
 void ServoActuator::advance(double t_s, double h) {
   if (model_.dynamics == ActuatorDynamics::none) return;
-  Eigen::VectorXd r, dr;
-  reference(t_s + h / 2, r, dr);  // explicit midpoint in the reference
+  const Eigen::VectorXd& r = r_;
+  reference(t_s + h / 2, r_, dr_);  // explicit midpoint in the reference
   const double T = model_.time_constant_s;
   if (model_.dynamics == ActuatorDynamics::first_order) {
     y_ += h * (r - y_) / T;
@@ -97,14 +95,17 @@ void ServoActuator::advance(double t_s, double h) {
     fy = dy;
     fdy = wn * wn * (v - y) - 2.0 * z * wn * dy;
   };
-  Eigen::VectorXd a1, b1, c1, a2, b2, c2, a3, b3, c3, a4, b4, c4;
-  f(v_, y_, dy_, a1, b1, c1);
-  f(v_ + h / 2 * a1, y_ + h / 2 * b1, dy_ + h / 2 * c1, a2, b2, c2);
-  f(v_ + h / 2 * a2, y_ + h / 2 * b2, dy_ + h / 2 * c2, a3, b3, c3);
-  f(v_ + h * a3, y_ + h * b3, dy_ + h * c3, a4, b4, c4);
-  v_ += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
-  y_ += h / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
-  dy_ += h / 6 * (c1 + 2 * c2 + 2 * c3 + c4);
+  Stages& s = stages_;
+  f(v_, y_, dy_, s.a1, s.b1, s.c1);
+  s.v = v_ + h / 2 * s.a1, s.y = y_ + h / 2 * s.b1, s.dy = dy_ + h / 2 * s.c1;
+  f(s.v, s.y, s.dy, s.a2, s.b2, s.c2);
+  s.v = v_ + h / 2 * s.a2, s.y = y_ + h / 2 * s.b2, s.dy = dy_ + h / 2 * s.c2;
+  f(s.v, s.y, s.dy, s.a3, s.b3, s.c3);
+  s.v = v_ + h * s.a3, s.y = y_ + h * s.b3, s.dy = dy_ + h * s.c3;
+  f(s.v, s.y, s.dy, s.a4, s.b4, s.c4);
+  v_ += h / 6 * (s.a1 + 2 * s.a2 + 2 * s.a3 + s.a4);
+  y_ += h / 6 * (s.b1 + 2 * s.b2 + 2 * s.b3 + s.b4);
+  dy_ += h / 6 * (s.c1 + 2 * s.c2 + 2 * s.c3 + s.c4);
 }
 
 void ServoActuator::forget_before(double t_s) {

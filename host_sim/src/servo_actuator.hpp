@@ -14,8 +14,9 @@
 //   first_order   T u' + u = r
 //   third_order   a servo valve T v' + v = r driving a second-order oil column
 //                 u'' + 2 zeta wn u' + wn^2 u = wn^2 v (unit static gain)
-// Costs: command() amortised O(1); reference() O(log n) in the breakpoints kept; advance() O(1)
-// per actuator. forget_before() bounds the memory of a long run.
+// Costs: command() amortised O(1) (one allocation, the breakpoint); reference() O(log n) in the
+// breakpoints kept; position() and advance() O(1) per actuator, without allocating after the first
+// call. forget_before() bounds the memory of a long run, and n.
 
 #include <Eigen/Dense>
 #include <cstdint>
@@ -78,6 +79,12 @@ class ServoActuator {
   std::mt19937 rng_;
   std::normal_distribution<double> jitter_{0.0, 1.0};
   Eigen::VectorXd y_, v_, dy_;  // first order: y_; third order: valve v_, position y_, rate dy_
+  // Scratch, sized on first use and reused, so that position() and advance() do not allocate
+  // (they run in every sub-step of the specimen). Not state: one thread uses an actuator.
+  mutable Eigen::VectorXd r_, dr_;
+  struct Stages {
+    Eigen::VectorXd v, y, dy, a1, b1, c1, a2, b2, c2, a3, b3, c3, a4, b4, c4;
+  } stages_;
 };
 
 }  // namespace rths::sim

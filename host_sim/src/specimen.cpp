@@ -20,35 +20,38 @@ Specimen::Specimen(const std::vector<model::Story>& s) : stories_(s) {
 void Specimen::reset() { x_ = v_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(physical_.size())); }
 
 Eigen::VectorXd Specimen::forces(const Eigen::VectorXd& u, const Eigen::VectorXd& du) const {
-  Eigen::VectorXd X, V;
-  assemble(x_, v_, u, du, X, V);
+  assemble(x_, v_, u, du);
   Eigen::VectorXd f(static_cast<Eigen::Index>(interface_.size()));
-  for (std::size_t j = 0; j < interface_.size(); ++j) f(static_cast<Eigen::Index>(j)) = story_force(interface_[j].story, X, V);
+  for (std::size_t j = 0; j < interface_.size(); ++j) f(static_cast<Eigen::Index>(j)) = story_force(interface_[j].story, X_, V_);
   return f;
 }
 
+void Specimen::derivative(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& v, const ActuatorPositions& act,
+                          const GroundAccel& ag, Eigen::VectorXd& dx, Eigen::VectorXd& dv) const {
+  act(t, u_, du_);
+  assemble(x, v, u_, du_);
+  dx = v;
+  dv.resize(v.size());
+  for (std::size_t p = 0; p < physical_.size(); ++p) {
+    const int floor = physical_[p];
+    // The stories below and above this floor (physical stories only touch it: validated).
+    double force = story_force(floor - 1, X_, V_);                                       // pulls up when it drifts
+    if (floor < static_cast<int>(stories_.size())) force -= story_force(floor, X_, V_);  // the one above pulls down
+    dv(static_cast<Eigen::Index>(p)) = -force / stories_[static_cast<std::size_t>(floor - 1)].mass_kg - ag(t);
+  }
+}
+
 void Specimen::step(double t, double h, const ActuatorPositions& act, const GroundAccel& ag) {
-  auto deriv = [&](double tt, const Eigen::VectorXd& x, const Eigen::VectorXd& v, Eigen::VectorXd& dx, Eigen::VectorXd& dv) {
-    Eigen::VectorXd u, du, X, V;
-    act(tt, u, du);
-    assemble(x, v, u, du, X, V);
-    dx = v;
-    dv.resize(v.size());
-    for (std::size_t p = 0; p < physical_.size(); ++p) {
-      const int floor = physical_[p];
-      // The stories below and above this floor (physical stories only touch it: validated).
-      double force = story_force(floor - 1, X, V);                                       // pulls up when it drifts
-      if (floor < static_cast<int>(stories_.size())) force -= story_force(floor, X, V);  // the one above pulls down
-      dv(static_cast<Eigen::Index>(p)) = -force / stories_[static_cast<std::size_t>(floor - 1)].mass_kg - ag(tt);
-    }
-  };
-  Eigen::VectorXd k1x, k1v, k2x, k2v, k3x, k3v, k4x, k4v;
-  deriv(t, x_, v_, k1x, k1v);
-  deriv(t + h / 2, x_ + h / 2 * k1x, v_ + h / 2 * k1v, k2x, k2v);
-  deriv(t + h / 2, x_ + h / 2 * k2x, v_ + h / 2 * k2v, k3x, k3v);
-  deriv(t + h, x_ + h * k3x, v_ + h * k3v, k4x, k4v);
-  x_ += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-  v_ += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+  Stages& s = stages_;
+  derivative(t, x_, v_, act, ag, s.k1x, s.k1v);
+  s.x = x_ + h / 2 * s.k1x, s.v = v_ + h / 2 * s.k1v;
+  derivative(t + h / 2, s.x, s.v, act, ag, s.k2x, s.k2v);
+  s.x = x_ + h / 2 * s.k2x, s.v = v_ + h / 2 * s.k2v;
+  derivative(t + h / 2, s.x, s.v, act, ag, s.k3x, s.k3v);
+  s.x = x_ + h * s.k3x, s.v = v_ + h * s.k3v;
+  derivative(t + h, s.x, s.v, act, ag, s.k4x, s.k4v);
+  x_ += h / 6 * (s.k1x + 2 * s.k2x + 2 * s.k3x + s.k4x);
+  v_ += h / 6 * (s.k1v + 2 * s.k2v + 2 * s.k3v + s.k4v);
 }
 
 // Story i's force k drift + c drift-rate (floor 0 is the ground).
@@ -60,10 +63,12 @@ double Specimen::story_force(int i, const Eigen::VectorXd& X, const Eigen::Vecto
 
 // Every floor's displacement (index 0 = ground): physical floors from the state, numerical ends of
 // interface stories from the actuators (a column's drift put on its top floor).
-void Specimen::assemble(const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& u, const Eigen::VectorXd& du,
-                        Eigen::VectorXd& X, Eigen::VectorXd& V) const {
+void Specimen::assemble(const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& u,
+                        const Eigen::VectorXd& du) const {
   const Eigen::Index n = static_cast<Eigen::Index>(stories_.size()) + 1;
-  X = V = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd& X = X_;
+  Eigen::VectorXd& V = V_;
+  X.setZero(n), V.setZero(n);
   for (std::size_t p = 0; p < physical_.size(); ++p)
     X(physical_[p]) = x(static_cast<Eigen::Index>(p)), V(physical_[p]) = v(static_cast<Eigen::Index>(p));
   for (std::size_t j = 0; j < interface_.size(); ++j) {

@@ -28,7 +28,7 @@ class Specimen {
   // Restoring force of each interface story for actuator positions u and rates du.
   Eigen::VectorXd forces(const Eigen::VectorXd& u, const Eigen::VectorXd& du) const;
 
-  // One RK4 step over [t, t + h].
+  // One RK4 step over [t, t + h]. Allocates only on the first call (the scratch vectors below).
   void step(double t, double h, const ActuatorPositions& act, const GroundAccel& ag);
 
   // Back to rest (an actuator node restart keeps the specimen where it is: this is for new runs).
@@ -40,13 +40,23 @@ class Specimen {
     bool bottom_numerical, top_numerical;
   };
   double story_force(int i, const Eigen::VectorXd& X, const Eigen::VectorXd& V) const;
-  void assemble(const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& u, const Eigen::VectorXd& du,
-                Eigen::VectorXd& X, Eigen::VectorXd& V) const;
+  // Every floor's displacement and velocity into X_, V_ (the actuators' u, du at the interfaces).
+  void assemble(const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& u,
+                const Eigen::VectorXd& du) const;
+  // The state's derivative at time t: dx = v, dv from the story forces and the ground.
+  void derivative(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& v, const ActuatorPositions& act,
+                  const GroundAccel& ag, Eigen::VectorXd& dx, Eigen::VectorXd& dv) const;
 
   std::vector<model::Story> stories_;
   std::vector<int> physical_;
   std::vector<Interface> interface_;
   Eigen::VectorXd x_, v_;
+  // Scratch, sized on first use and reused, so that a step does not allocate (the emulations take
+  // millions of them). Not state: a Specimen is used from one thread.
+  mutable Eigen::VectorXd u_, du_, X_, V_;
+  struct Stages {
+    Eigen::VectorXd x, v, k1x, k1v, k2x, k2v, k3x, k3v, k4x, k4v;
+  } stages_;
 };
 
 }  // namespace rths::sim
