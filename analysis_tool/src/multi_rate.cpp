@@ -149,9 +149,12 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
   auto story_rows = [&](int i, Eigen::RowVectorXd& kx, Eigen::RowVectorXd& ku, Eigen::RowVectorXd& cx,
                         Eigen::RowVectorXd& cu) {
     const double k = st(i).stiffness_N_per_m, c = st(i).damping_Ns_per_m;
-    kx = k * (Px.row(i + 1) - Px.row(i));
+    // Without physical floors Px has no columns and no storage: a row of it would offset a null
+    // pointer (undefined behaviour, which UBSan reports), so its rows are made empty instead.
+    const Eigen::RowVectorXd dx = np > 0 ? Eigen::RowVectorXd(Px.row(i + 1) - Px.row(i)) : Eigen::RowVectorXd(0);
+    kx = k * dx;
     ku = k * (Pu.row(i + 1) - Pu.row(i));
-    cx = c * (Px.row(i + 1) - Px.row(i));
+    cx = c * dx;
     cu = c * (Pu.row(i + 1) - Pu.row(i));
   };
   ph.A = MatrixXd::Zero(2 * np, 2 * np);
@@ -177,8 +180,7 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
   ph.Fd = MatrixXd::Zero(r, r);
   for (int j = 0; j < r; ++j) {
     story_rows(interface_story[static_cast<std::size_t>(j)], kx, ku, cx, cu);
-    ph.Fz.block(j, 0, 1, np) = kx;
-    ph.Fz.block(j, np, 1, np) = cx;
+    if (np > 0) ph.Fz.block(j, 0, 1, np) = kx, ph.Fz.block(j, np, 1, np) = cx;  // (as above)
     ph.Fu.row(j) = ku;
     ph.Fd.row(j) = cu;
   }
