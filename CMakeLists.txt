@@ -40,7 +40,8 @@ set(RTHS_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefine
 
 # Fuzz targets (tests/fuzz/README.md): clang's libFuzzer targets fuzz_*, in the ASan + UBSan tree
 # (RTHS_SANITIZE is address,undefined unless set). The libraries get libFuzzer's coverage
-# instrumentation (-fsanitize=fuzzer-no-link); the unit tests of the same tree link them as usual.
+# instrumentation on their readers (-fsanitize=fuzzer-no-link, below); the unit tests of the same
+# tree link them as usual.
 option(RTHS_FUZZ "Build the libFuzzer targets fuzz_* (clang; ASan and UBSan)" OFF)
 if(RTHS_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -70,9 +71,21 @@ if(NOT RTHS_BARE_METAL)
 endif()
 
 if(RTHS_FUZZ)
-  foreach(lib rths_firmware rths_hal_candump rths_hal_linux rths_analysis rths_sim)
-    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
-  endforeach()
+  # libFuzzer's coverage instrumentation goes on the readers of outside input that the fuzz targets
+  # drive, and nowhere else: the same tree runs the unit tests, and on the simulation and the
+  # solvers the instrumentation only slows them down. Paths are relative to each target's folder.
+  function(rths_fuzz_instrument target)
+    get_target_property(dir ${target} SOURCE_DIR)
+    list(TRANSFORM ARGN PREPEND "${dir}/")
+    # No precompiled header for these: it was compiled without the instrumentation.
+    set_source_files_properties(${ARGN} TARGET_DIRECTORY ${target}
+      PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link SKIP_PRECOMPILE_HEADERS ON)
+  endfunction()
+  rths_fuzz_instrument(rths_firmware src/limit_artifact.cpp src/model_hash.cpp src/sha256.cpp
+    src/protocol/crc.cpp src/protocol/layout.cpp src/protocol/messages.cpp src/protocol/scaling.cpp)
+  rths_fuzz_instrument(rths_hal_candump src/candump_format.cpp)
+  rths_fuzz_instrument(rths_analysis src/model_file.cpp src/toml_characters.cpp src/limit_file.cpp)
+  rths_fuzz_instrument(rths_sim src/excitation.cpp src/candump_log.cpp src/frame_decoder.cpp)
   add_subdirectory(tests/fuzz)
 endif()
 

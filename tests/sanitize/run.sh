@@ -14,12 +14,11 @@ case "$kind" in
   address,undefined)
     config=(-DCMAKE_CXX_COMPILER=clang++ -DRTHS_FUZZ=ON)
     targets=(rths_firmware_tests rths_hal_tests rths_analysis_tests rths_host_tests rths-protocol-vectors fuzz_targets)
-    # RigEmulation is left out: it runs the rig-mode emulation of the other groups (PaperEmulation,
-    # ActuatorNode, the CLI groups) over long delay sweeps, and takes over 10 minutes at -O0 under
-    # ASan. MultiRateAcceptance and MultiRateRig are left out for the same reason: bisections over
-    # rig-mode runs (215 + 109 s at -O0 under ASan) of the multi-rate loop and the lifted model that
-    # MultiRateLoop and MultiRateAnalysis run, sanitized, without the emulated rig.
-    select=(-L '^unit$' -E '^unit\.(RigEmulation|MultiRateAcceptance|MultiRateRig)$') ;;
+    # Two groups are left out for their time: RigEmulation repeats the rig-mode emulation of other
+    # groups (PaperEmulation, ActuatorNode, the CLI groups) over long delay sweeps (144 s here),
+    # and MultiRateAcceptance bisects over rig-mode runs of the multi-rate loop and the lifted model
+    # that MultiRateLoop, MultiRateAnalysis and MultiRateRig run here (222 s).
+    select=(-L '^unit$' -E '^unit\.(RigEmulation|MultiRateAcceptance)$') ;;
   thread)
     config=()
     targets=(rths_firmware_tests rths_hal_tests)
@@ -28,10 +27,9 @@ case "$kind" in
 esac
 case "$step" in
   build)
-    # Debug: -O0, Eigen's assertions on. -O1 would run the Eigen-heavy groups faster, but compiles
-    # the analysis library's eigen solvers twice as long under the sanitizers (poly_eig.cpp: 111 s
-    # against 59 s with clang; docs/validation.md), more than the tests win.
-    cmake -S "$src" -B "$bin" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O0 \
+    # Debug with -O1: Eigen's assertions on, and Eigen's expression templates inlined. At -O0 every
+    # coefficient access is a sanitized call: FaultMatrix took 1229 s there (docs/validation.md).
+    cmake -S "$src" -B "$bin" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 \
       -DRTHS_WERROR=ON -DRTHS_SANITIZE="$kind" "${config[@]}" \
       -DRTHS_HIL=OFF -DRTHS_BUILD_BENCHMARKS=OFF -DRTHS_BUILD_CHECKS=OFF >/dev/null
     cmake --build "$bin" --target "${targets[@]}" -j"$(nproc)" ;;
