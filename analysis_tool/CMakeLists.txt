@@ -20,7 +20,6 @@ endif()
 
 add_executable(rths-analyze src/main.cpp)
 target_link_libraries(rths-analyze PRIVATE rths_analysis CLI11::CLI11 rths_warnings)
-rths_precompile_headers(rths-analyze <Eigen/Dense> <nlohmann/json.hpp>)
 install(TARGETS rths-analyze RUNTIME DESTINATION bin)
 
 if(RTHS_BUILD_BENCHMARKS)
