@@ -2,7 +2,7 @@
 // Ground-excitation inputs for the offline emulation and the controller (host side).
 //
 // A ground motion is a uniformly sampled acceleration record in SI units (m/s^2), read from the
-// project's normalised CSV form (shared/data/ground_motions/README.md) or generated (sine sweep).
+// project's normalised CSV form (data/ground_motions/README.md) or generated (sine sweep).
 // Records on disk are in g; they are converted with standard gravity g = 9.80665 m/s^2 on read.
 
 #include <cstdint>
