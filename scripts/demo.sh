@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 out=${1:-out/demo}
 
 bash scripts/setup.sh
+. scripts/ccache.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DRTHS_BUILD_TESTS=OFF >/dev/null
 cmake --build build -j"$(nproc)" --target rths-analyze
 analyze=build/analysis_tool/rths-analyze

@@ -11,14 +11,7 @@ cd "$(dirname "$0")/.."
 jobs="$(nproc)"
 
 bash scripts/setup.sh
-# ccache, when installed (setup.sh installs it), for every tree, the nested ones too (CMake reads
-# CMAKE_CXX_COMPILER_LAUNCHER from the environment). Paths under the checkout are hashed relative
-# to it, so a clone in another folder hits what an earlier clone compiled.
-if command -v ccache >/dev/null; then
-  export CMAKE_CXX_COMPILER_LAUNCHER=ccache
-  export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
-  export CCACHE_SLOPPINESS=include_file_mtime,include_file_ctime,time_macros,pch_defines
-fi
+. scripts/ccache.sh
 
 if [ "${1:-}" = --quick ]; then
   # Precompiled headers on here, ccache or not: this tree stays where it is, so its precompiled
