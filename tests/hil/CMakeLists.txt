@@ -49,7 +49,9 @@ set_tests_properties(hil.log_tools PROPERTIES LABELS hil TIMEOUT 600 FIXTURES_RE
 add_test(NAME hil.table5
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/table5_hil.py" --bin "${CMAKE_BINARY_DIR}" --steps 7
           --work "${CMAKE_CURRENT_BINARY_DIR}/table5")
-set_tests_properties(hil.table5 PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm)
+# COST (seconds in a clean-clone gate, rounded up): ctest -j2 starts the longest tests first, and
+# a clean clone has no timing history of its own (Testing/Temporary/CTestCostData.txt).
+set_tests_properties(hil.table5 PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm COST 450)
 
 # run-in-vm.sh --mode native|auto, tested on a kernel that has vcan: inside the VM.
 add_test(NAME hil.native_mode
@@ -85,4 +87,4 @@ set_tests_properties(hil.fault_matrix PROPERTIES LABELS hil TIMEOUT 900 FIXTURES
 add_test(NAME hil.multi_rate
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/multi_rate_hil.py" --bin "${CMAKE_BINARY_DIR}" --steps 7
           --work "${CMAKE_CURRENT_BINARY_DIR}/multi_rate")
-set_tests_properties(hil.multi_rate PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm)
+set_tests_properties(hil.multi_rate PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm COST 300)
