@@ -28,7 +28,8 @@ esac
 case "$step" in
   build)
     # Debug with -O1: Eigen's assertions on, and Eigen's expression templates inlined. At -O0 every
-    # coefficient access is a sanitized call: FaultMatrix took 1229 s there (docs/validation.md).
+    # coefficient access is a sanitized call (FaultMatrix: 1229 s there, 38 s here; the sanitizer
+    # section of docs/validation.md says what else changed).
     cmake -S "$src" -B "$bin" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 \
       -DRTHS_WERROR=ON -DRTHS_SANITIZE="$kind" "${config[@]}" \
       -DRTHS_HIL=OFF -DRTHS_BUILD_BENCHMARKS=OFF -DRTHS_BUILD_CHECKS=OFF >/dev/null
