@@ -18,5 +18,10 @@ option(RTHS_PCH "Precompile Eigen and nlohmann-json for the host targets that in
 function(rths_precompile_headers target)
   if(RTHS_PCH AND NOT RTHS_BARE_METAL)
     target_precompile_headers(${target} PRIVATE ${ARGN})
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+      # clang writes the time into a precompiled header by default, so every file that uses one
+      # would miss ccache on each rebuild of the header; without it the header is the same bytes.
+      target_compile_options(${target} PRIVATE "SHELL:-Xclang -fno-pch-timestamp")
+    endif()
   endif()
 endfunction()
