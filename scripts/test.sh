@@ -17,6 +17,11 @@ if [ "${1:-}" = --quick ]; then
   # clang: it compiles the Eigen-heavy files 20-27 % faster than g++ at -O1 (docs/validation.md),
   # and it is the compiler of the ASan tree, so its warnings show up here first. Precompiled
   # headers on, ccache or not: this tree stays where it is, so they are cache hits for it too.
+  # A tree configured with another compiler (g++, before the quick tier was clang) starts afresh:
+  # CMake would reset its cache for the new compiler and lose the options below.
+  if [ -f build-quick/CMakeCache.txt ] && ! grep -q '^CMAKE_CXX_COMPILER:[A-Z]*=.*clang++$' build-quick/CMakeCache.txt; then
+    rm -rf build-quick
+  fi
   cmake -S . -B build-quick -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O1 -DRTHS_WERROR=ON \
     -DRTHS_BUILD_BENCHMARKS=OFF -DRTHS_BUILD_CHECKS=OFF -DRTHS_HIL=OFF -DRTHS_PCH=ON >/dev/null
   cmake --build build-quick -j"$jobs"
