@@ -180,7 +180,10 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
   ph.Fd = MatrixXd::Zero(r, r);
   for (int j = 0; j < r; ++j) {
     story_rows(interface_story[static_cast<std::size_t>(j)], kx, ku, cx, cu);
-    if (np > 0) ph.Fz.block(j, 0, 1, np) = kx, ph.Fz.block(j, np, 1, np) = cx;  // (as above)
+    if (np > 0) {  // (as above)
+      ph.Fz.block(j, 0, 1, np) = kx;
+      ph.Fz.block(j, np, 1, np) = cx;
+    }
     ph.Fu.row(j) = ku;
     ph.Fd.row(j) = cu;
   }

@@ -96,12 +96,17 @@ void ServoActuator::advance(double t_s, double h) {
     fdy = wn * wn * (v - y) - 2.0 * z * wn * dy;
   };
   Stages& s = stages_;
+  auto stage_state = [&](double w, const Eigen::VectorXd& kv, const Eigen::VectorXd& ky, const Eigen::VectorXd& kdy) {
+    s.v = v_ + w * kv;
+    s.y = y_ + w * ky;
+    s.dy = dy_ + w * kdy;
+  };
   f(v_, y_, dy_, s.a1, s.b1, s.c1);
-  s.v = v_ + h / 2 * s.a1, s.y = y_ + h / 2 * s.b1, s.dy = dy_ + h / 2 * s.c1;
+  stage_state(h / 2, s.a1, s.b1, s.c1);
   f(s.v, s.y, s.dy, s.a2, s.b2, s.c2);
-  s.v = v_ + h / 2 * s.a2, s.y = y_ + h / 2 * s.b2, s.dy = dy_ + h / 2 * s.c2;
+  stage_state(h / 2, s.a2, s.b2, s.c2);
   f(s.v, s.y, s.dy, s.a3, s.b3, s.c3);
-  s.v = v_ + h * s.a3, s.y = y_ + h * s.b3, s.dy = dy_ + h * s.c3;
+  stage_state(h, s.a3, s.b3, s.c3);
   f(s.v, s.y, s.dy, s.a4, s.b4, s.c4);
   v_ += h / 6 * (s.a1 + 2 * s.a2 + 2 * s.a3 + s.a4);
   y_ += h / 6 * (s.b1 + 2 * s.b2 + 2 * s.b3 + s.b4);

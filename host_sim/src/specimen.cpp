@@ -44,11 +44,14 @@ void Specimen::derivative(double t, const Eigen::VectorXd& x, const Eigen::Vecto
 void Specimen::step(double t, double h, const ActuatorPositions& act, const GroundAccel& ag) {
   Stages& s = stages_;
   derivative(t, x_, v_, act, ag, s.k1x, s.k1v);
-  s.x = x_ + h / 2 * s.k1x, s.v = v_ + h / 2 * s.k1v;
+  s.x = x_ + h / 2 * s.k1x;
+  s.v = v_ + h / 2 * s.k1v;
   derivative(t + h / 2, s.x, s.v, act, ag, s.k2x, s.k2v);
-  s.x = x_ + h / 2 * s.k2x, s.v = v_ + h / 2 * s.k2v;
+  s.x = x_ + h / 2 * s.k2x;
+  s.v = v_ + h / 2 * s.k2v;
   derivative(t + h / 2, s.x, s.v, act, ag, s.k3x, s.k3v);
-  s.x = x_ + h * s.k3x, s.v = v_ + h * s.k3v;
+  s.x = x_ + h * s.k3x;
+  s.v = v_ + h * s.k3v;
   derivative(t + h, s.x, s.v, act, ag, s.k4x, s.k4v);
   x_ += h / 6 * (s.k1x + 2 * s.k2x + 2 * s.k3x + s.k4x);
   v_ += h / 6 * (s.k1v + 2 * s.k2v + 2 * s.k3v + s.k4v);
@@ -66,16 +69,17 @@ double Specimen::story_force(int i, const Eigen::VectorXd& X, const Eigen::Vecto
 void Specimen::assemble(const Eigen::VectorXd& x, const Eigen::VectorXd& v, const Eigen::VectorXd& u,
                         const Eigen::VectorXd& du) const {
   const Eigen::Index n = static_cast<Eigen::Index>(stories_.size()) + 1;
-  Eigen::VectorXd& X = X_;
-  Eigen::VectorXd& V = V_;
-  X.setZero(n), V.setZero(n);
-  for (std::size_t p = 0; p < physical_.size(); ++p)
-    X(physical_[p]) = x(static_cast<Eigen::Index>(p)), V(physical_[p]) = v(static_cast<Eigen::Index>(p));
+  X_.setZero(n);
+  V_.setZero(n);
+  for (std::size_t p = 0; p < physical_.size(); ++p) {
+    X_(physical_[p]) = x(static_cast<Eigen::Index>(p));
+    V_(physical_[p]) = v(static_cast<Eigen::Index>(p));
+  }
   for (std::size_t j = 0; j < interface_.size(); ++j) {
     const Interface& in = interface_[j];
     const Eigen::Index floor = in.top_numerical ? in.story + 1 : in.story;
-    X(floor) = u(static_cast<Eigen::Index>(j));
-    V(floor) = du(static_cast<Eigen::Index>(j));
+    X_(floor) = u(static_cast<Eigen::Index>(j));
+    V_(floor) = du(static_cast<Eigen::Index>(j));
   }
 }
 
