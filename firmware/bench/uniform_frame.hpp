@@ -25,7 +25,7 @@ inline control::ControllerConfig bench_config() {
   control::ControllerConfig cfg;
   cfg.interlock = false;
   cfg.compensation = control::CompensationMode::adaptive;
-  cfg.stroke_limit_m = 10.0;
+  cfg.envelope.stroke_m = 10.0;
   cfg.force_limit_N = 1e12;
   return cfg;
 }

@@ -375,7 +375,10 @@ int run(int argc, char** argv) {
   app.add_option("--interlock", interlock, "on | off")->capture_default_str();
   app.add_option("--compensation", compensation, "none | poly:N | adaptive")->capture_default_str();
   app.add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate");
-  app.add_option("--stroke-limit-m", s.controller.stroke_limit_m, "Stroke limit [m]")->capture_default_str();
+  app.add_option("--stroke-limit-m", s.controller.envelope.stroke_m, "Stroke limit [m]")->capture_default_str();
+  app.add_option("--velocity-limit-mps", s.controller.envelope.velocity_mps, "Command velocity limit [m/s]")->capture_default_str();
+  app.add_option("--acceleration-limit-mps2", s.controller.envelope.acceleration_mps2, "Command acceleration limit [m/s^2]")
+      ->capture_default_str();
   app.add_option("--force-limit-n", s.controller.force_limit_N, "Force limit [N]")->capture_default_str();
   app.add_option("--force-lsb-n", force_lsb, "Protocol force LSB [N] (default 0.5; both nodes must agree)");
   app.add_option("--displacement-lsb-m", disp_lsb, "Protocol displacement LSB [m] (default 5e-6)");

@@ -51,6 +51,9 @@ int run(int argc, char** argv) {
   std::string model_path, excitation, out_dir, mode = "paper", compensation = "none", interlock = "on", limit_path,
                                           scalar = "double";
   double scale_g = 0.0, delay = 0.0, dt = 0.0, tc = 0.0, comp_delay = -1.0;
+  // A stroke that lets an emulated divergence show; the rates of the firmware's envelope.
+  const control::CommandEnvelopeConfig envelope_defaults;
+  double stroke = 1.0, velocity = envelope_defaults.velocity_mps, acceleration = envelope_defaults.acceleration_mps2;
   bool json = false;
   analysis::RateOptions rates;
   auto* em = app.add_subcommand("emulate", "Run one emulated test and summarise it");
@@ -65,6 +68,10 @@ int run(int argc, char** argv) {
   em->add_option("--interlock", interlock, "on | off: tau_cr interlock and energy indicator (rig mode)")->capture_default_str();
   em->add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
   em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig mode; 0: pure delay)");
+  em->add_option("--stroke-limit-m", stroke, "Stroke limit of the commands and the measured displacement [m] (rig mode)")
+      ->capture_default_str();
+  em->add_option("--velocity-limit-mps", velocity, "Command velocity limit [m/s] (rig mode)")->capture_default_str();
+  em->add_option("--acceleration-limit-mps2", acceleration, "Command acceleration limit [m/s^2] (rig mode)")->capture_default_str();
   em->add_option("--scalar", scalar, "Controller arithmetic: double | float | q31.32 (fixed point; rig mode)")->capture_default_str();
   analysis::add_rate_options(*em, rates);
   em->add_option("--out", out_dir, "Output directory")->required();
@@ -90,7 +97,9 @@ int run(int argc, char** argv) {
   req.controller.compensated_delay_s = comp_delay >= 0.0 ? comp_delay : delay;
   if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
   req.controller.interlock = interlock == "on";
-  req.controller.stroke_limit_m = 1.0;
+  req.controller.envelope.stroke_m = stroke;
+  req.controller.envelope.velocity_mps = velocity;
+  req.controller.envelope.acceleration_mps2 = acceleration;
   req.controller.force_limit_N = 1e7;
   req.actuator_time_constant_s = tc;
   if (const std::string e = analysis::check_rate_options(rates); !e.empty()) throw BadInput(e);

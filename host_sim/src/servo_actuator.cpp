@@ -45,21 +45,28 @@ void ServoActuator::command(double t_s, const Eigen::VectorXd& c) {
 
 void ServoActuator::reference(double t_s, Eigen::VectorXd& r, Eigen::VectorXd& dr) const {
   const double s = t_s - delay_at(t_s);
-  // First breakpoint later than s.
-  auto it = std::upper_bound(points_.begin(), points_.end(), s, [](double v, const Breakpoint& b) { return v < b.t; });
+  // The segment that ends at or after s: at a breakpoint itself the slope is the one arriving
+  // there, so that no delay and a tiny one give the same rate (with no delay every tick's sample
+  // falls on the newest breakpoint, and a zero slope there would drop the specimen's damping force).
+  auto it = std::lower_bound(points_.begin(), points_.end(), s, [](const Breakpoint& b, double v) { return b.t < v; });
+  // A time an ulp past the newest breakpoint (t + dt rounded the other way) is at it.
+  if (it == points_.end() && points_.size() >= 2 && s - points_.back().t <= 1e-9 * dt_) --it;
   if (it == points_.begin()) {
-    r = points_.front().c, dr = Eigen::VectorXd::Zero(n_);
+    r = points_.front().c;
+    dr = Eigen::VectorXd::Zero(n_);
     return;
   }
-  if (it == points_.end()) {
-    r = points_.back().c, dr = Eigen::VectorXd::Zero(n_);
+  if (it == points_.end()) {  // past the newest command: it is held
+    r = points_.back().c;
+    dr = Eigen::VectorXd::Zero(n_);
     return;
   }
   const Breakpoint& b = *it;
   const Breakpoint& a = *(it - 1);
   const double span = b.t - a.t;
   if (!(span > 0.0)) {
-    r = b.c, dr = Eigen::VectorXd::Zero(n_);
+    r = b.c;
+    dr = Eigen::VectorXd::Zero(n_);
     return;
   }
   dr = (b.c - a.c) / span;
@@ -74,7 +81,10 @@ void ServoActuator::position(double t_s, Eigen::VectorXd& u, Eigen::VectorXd& du
       u = y_;
       du = (r_ - y_) / model_.time_constant_s;
       return;
-    case ActuatorDynamics::third_order: u = y_, du = dy_; return;
+    case ActuatorDynamics::third_order:
+      u = y_;
+      du = dy_;
+      return;
   }
 }
 

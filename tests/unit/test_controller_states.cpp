@@ -175,18 +175,26 @@ void expect_trip(Fixture& f, TripReason reason) {
   STRCMP_EQUAL(to_string(reason), to_string(f.ctl.trip_reason()));
 }
 
-// After a trip the command ramps to the safe position: bounded steps, no jump, and it stays there.
-void expect_smooth_ramp(Fixture& f, double from) {
-  const double T = f.cfg.ramp_time_s;
-  const double max_step = M_PI / 2 * std::abs(from - f.cfg.safe_position_m) / T * kDt * 1.01 + 1e-15;
-  double prev = from;
+// After a trip the command ramps to the safe position inside the envelope: on every tick, from the
+// last two commands sent before it on, |step| <= v_max dt and |second difference| <= a_max dt^2;
+// it takes at least ramp_time_s, ends at the safe position and stays there.
+void expect_smooth_ramp(Fixture& f, double before_last, double last) {
+  const CommandEnvelopeConfig& env = f.cfg.envelope;
+  const double max_step = env.velocity_mps * kDt * (1 + 1e-9) + 1e-15;
+  const double max_second = env.acceleration_mps2 * kDt * kDt * (1 + 1e-6) + 1e-15;
+  CHECK_TRUE(f.ctl.ramp_duration_s() >= f.cfg.ramp_time_s);
+  double c2 = before_last, c1 = last;
   const double t_trip = f.ctl.time_s();
-  for (int i = 0; i < static_cast<int>(T / kDt) + 10; ++i) {
+  const int ticks = static_cast<int>(f.ctl.ramp_duration_s() / kDt) + 10;
+  for (int i = 0; i < ticks; ++i) {
     const double c = f.ctl.tick(f.plant.feedback(0.0)).command_m(0);
-    CHECK_TRUE(std::abs(c - prev) <= max_step);
-    prev = c;
+    CHECK_TRUE(std::abs(c - c1) <= max_step);
+    CHECK_TRUE(std::abs(c - 2 * c1 + c2) <= max_second);
+    c2 = c1;
+    c1 = c;
   }
-  DOUBLES_EQUAL(f.cfg.safe_position_m, prev, 0.0);
+  CHECK_TRUE(f.ctl.ramp_done());
+  DOUBLES_EQUAL(f.cfg.safe_position_m, c1, 0.0);
   DOUBLES_EQUAL(t_trip, f.ctl.time_s(), 0.0);  // the integrator stopped
 }
 
@@ -195,22 +203,35 @@ void expect_smooth_ramp(Fixture& f, double from) {
 TEST(ControllerStates, StaleFeedbackTrips) {
   f->arm_and_start();
   f->run(1000);
-  const double last = f->ctl.tick(f->plant.feedback(0.0)).command_m(0);
+  const TickInput<1> fresh = f->plant.feedback(0.0);
+  double before_last = f->ctl.tick(fresh).command_m(0);
+  const double held = fresh.measured_displacement_m(0);
   TickInput<1> silent = f->plant.feedback(0.0);
   silent.feedback_fresh = false;
-  double before_trip = last;  // the loop goes on with the last feedback held until the watchdog fires
-  for (int i = 0; i < f->cfg.stale_feedback_ticks - 1; ++i) {
+  double last = f->ctl.tick(silent).command_m(0);  // the loop goes on with the last feedback held ...
+  for (int i = 1; i < f->cfg.stale_feedback_ticks - 1; ++i) {
     const TickOutput<1> o = f->ctl.tick(silent);
     CHECK_TRUE(o.state == State::running);
-    before_trip = o.command_m(0);
+    before_last = last;
+    last = o.command_m(0);
   }
+  // ... until the watchdog fires: the trip tick is the ramp's first step, from the last command sent
+  // (braking at the acceleration limit), or from the position measured last if that is closer to safe.
+  const double v0 = (last - before_last) / kDt;
   const TickOutput<1> out = f->ctl.tick(silent);
   CHECK_TRUE(out.state == State::tripped);
   expect_trip(*f, TripReason::stale_feedback);
-  // The ramp starts where the command was: the trip tick already takes its first (bounded) step.
-  const double first_step = M_PI / 2 * std::abs(before_trip - f->cfg.safe_position_m) / f->cfg.ramp_time_s * kDt;
-  DOUBLES_EQUAL(before_trip, out.command_m(0), first_step);
-  expect_smooth_ramp(*f, out.command_m(0));
+  const double a = f->cfg.envelope.acceleration_mps2, T = f->cfg.ramp_time_s;
+  if (std::abs(held) < std::abs(last)) {
+    DOUBLES_EQUAL(held * (1 - 0.5 * (1 - std::cos(M_PI * kDt / T))), out.command_m(0), 1e-12);
+  } else {
+    const double tb = std::abs(v0) / a;  // braking time; then the half cosine from where it stopped
+    const double stop = last + 0.5 * v0 * tb;
+    const double expected = kDt < tb ? last + v0 * kDt - std::copysign(0.5 * a * kDt * kDt, v0)
+                                     : stop * (1 - 0.5 * (1 - std::cos(M_PI * (kDt - tb) / T)));
+    DOUBLES_EQUAL(expected, out.command_m(0), 1e-12);
+    expect_smooth_ramp(*f, last, out.command_m(0));
+  }
 }
 
 TEST(ControllerStates, ConfigureRefusesEveryBadSettingAndChangesNothing) {
@@ -220,11 +241,11 @@ TEST(ControllerStates, ConfigureRefusesEveryBadSettingAndChangesNothing) {
       {"polynomial_order -1", [](ControllerConfig& c) { c.polynomial_order = -1; }},
       {"polynomial_order 4", [](ControllerConfig& c) { c.polynomial_order = 4; }},
       {"ramp_time_s NaN", [](ControllerConfig& c) { c.ramp_time_s = std::numeric_limits<double>::quiet_NaN(); }},
-      {"stroke_limit_m 0", [](ControllerConfig& c) { c.stroke_limit_m = 0.0; }},
+      {"stroke_limit_m 0", [](ControllerConfig& c) { c.envelope.stroke_m = 0.0; }},
       {"force_limit_N -1", [](ControllerConfig& c) { c.force_limit_N = -1.0; }},
       {"stale_feedback_ticks 0", [](ControllerConfig& c) { c.stale_feedback_ticks = 0; }},
       {"ground_underrun_ticks 0", [](ControllerConfig& c) { c.ground_underrun_ticks = 0; }},
-      {"energy_confirm_windows 0", [](ControllerConfig& c) { c.energy_confirm_windows = 0; }},
+      {"energy_confirm_windows 0", [](ControllerConfig& c) { c.energy.confirm_windows = 0; }},
   };
   for (const auto& [what, edit] : bad) {
     ControllerConfig c = f->cfg;
@@ -273,7 +294,7 @@ TEST(ControllerStates, ForceAndStrokeLimitsTrip) {
   Fixture g;
   g.arm_and_start();
   TickInput<1> s = g.plant.feedback(0.0);
-  s.measured_displacement_m(0) = -1.5 * g.cfg.stroke_limit_m;
+  s.measured_displacement_m(0) = -1.5 * g.cfg.envelope.stroke_m;
   g.ctl.tick(s);
   expect_trip(g, TripReason::stroke_limit);
 }
@@ -291,10 +312,12 @@ TEST(ControllerStates, DeadlineOverrunTrips) {
 
 TEST(ControllerStates, OperatorStopTripsAndResets) {
   f->arm_and_start();
-  const double c = f->run(3000).command_m(0);
+  f->run(2999);
+  const double before_last = f->ctl.envelope().last_sent()(0);
+  const double c = f->run(1).command_m(0);
   CHECK_TRUE(f->ctl.stop());
   expect_trip(*f, TripReason::operator_stop);
-  expect_smooth_ramp(*f, c);
+  expect_smooth_ramp(*f, before_last, c);
   CHECK_TRUE(f->ctl.reset());
   CHECK_TRUE(f->ctl.state() == State::idle);
 }

@@ -107,7 +107,7 @@ TEST(RigEmulation, AgreesWithPaperModeAtSmallTimeStep) {
   req.ground = el_centro();
   req.delay_s = 0.002;
   req.controller.interlock = false;
-  req.controller.stroke_limit_m = 1.0;
+  req.controller.envelope.stroke_m = 1.0;
   const sim::EmulationResult paper = sim::emulate(req);
   req.mode = sim::EmulationMode::rig;
   const sim::EmulationResult rig = sim::emulate(req);
@@ -127,7 +127,7 @@ TEST(RigEmulation, InterlockNeverTripsBelowTheLimitAndTripsAboveTauCrBeforeTheRe
   sim::EmulationRequest req;
   req.model = paper_model(dt);
   req.mode = sim::EmulationMode::rig;
-  req.controller.stroke_limit_m = 1.0;
+  req.controller.envelope.stroke_m = 1.0;
   req.controller.force_limit_N = 1e7;
   req.limit = analysis::build_limit(req.model, dt, margin, 1).artifact;
   const double tau_cr = req.limit->tau_cr_s;
@@ -156,9 +156,11 @@ TEST(RigEmulation, EnergyIndicatorAloneCatchesTheInstability) {
   req.model = paper_model(dt);
   req.mode = sim::EmulationMode::rig;
   req.ground = el_centro();
-  req.controller.stroke_limit_m = 10.0;
+  req.controller.envelope.stroke_m = 10.0;
   req.controller.force_limit_N = 1e9;
   req.controller.delay_confirm_s = 1e9;  // the delay interlock never confirms: the indicator is alone
+  req.controller.envelope.velocity_mps = 1e9;  // ... and the envelope lets the growth through
+  req.controller.envelope.acceleration_mps2 = 1e9;
   req.limit = analysis::build_limit(req.model, dt, 0.0005, 1).artifact;
   req.delay_s = 0.009;
   const sim::EmulationResult r = sim::emulate(req);

@@ -279,14 +279,18 @@ TEST(FaultMatrix, ADeadlineOverrunTripsAndTicksWithinItDoNot) {
   test::check_every_frame_accounted(ok);
 }
 
-// Frozen measured values (a stuck sensor, frames and counters fine): NOT detected today, the run
-// completes on frozen feedback (docs/safety.md: a plausibility check is open). Asserted so that
-// the day it is detected this test is updated with the document.
-TEST(FaultMatrix, StuckValuesAreNotDetected) {
+// Frozen measured values (a stuck sensor, frames and counters fine): the frozen-sensor monitor
+// trips once the displacement has held one value for its window (0.1 s) while the command
+// travelled 1 mm (docs/safety.md).
+TEST(FaultMatrix, StuckValuesTripFrozenSensor) {
   sim::ActuatorNodeConfig nc = two_ms();
   nc.faults.stuck_at_s = 0.5;
   Loop l(nc, 3.0);
   l.run();
-  CHECK_TRUE(l.ctl->controller().state() == control::State::completed);
+  const auto& c = l.ctl->controller();
+  CHECK_TRUE(c.state() == control::State::tripped);
+  STRCMP_EQUAL("frozen_sensor", control::to_string(c.trip_reason()));
+  printf("\nstuck trip at %.5f\n", c.trip_time_s());
+  CHECK_TRUE(c.trip_time_s() >= 0.5 + 0.1 && c.trip_time_s() < 0.5 + 0.3);
   test::check_every_frame_accounted(l);
 }

@@ -80,7 +80,7 @@ std::vector<double> rig_free_response(const std::vector<model::Story>& stories, 
   o.duration_s = duration;
   o.substeps = rk4_substeps;
   o.controller.interlock = false;
-  o.controller.stroke_limit_m = 1e6;
+  o.controller.envelope.stroke_m = 1e6;
   o.controller.force_limit_N = 1e12;
   o.controller.ramp_time_s = 0.0;
   o.ground = [](double t) { return t < 0.02 ? 1.0 : 0.0; };

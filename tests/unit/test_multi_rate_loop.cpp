@@ -51,7 +51,10 @@ control::TickInput<1> open_loop_input(long n) {
 ControllerConfig open_loop_config(int substeps, int order, int latency) {
   ControllerConfig cfg;
   cfg.interlock = false;
-  cfg.stroke_limit_m = 1.0;
+  cfg.envelope.stroke_m = 1.0;
+  // The synthetic feedback of the open-loop tests is no rig's: the command's rates are not checked.
+  cfg.envelope.velocity_mps = 1e9;
+  cfg.envelope.acceleration_mps2 = 1e9;
   cfg.force_limit_N = 1e6;
   cfg.substeps = substeps;
   cfg.command_order = order;
@@ -90,6 +93,8 @@ sim::RigRun rig_run(int substeps, int order, int latency, double delay_s, double
   opt.actuator.delay_s = delay_s;
   opt.duration_s = duration_s;
   opt.controller = open_loop_config(substeps, order, latency);
+  opt.controller.envelope = control::ControllerConfig{}.envelope;  // closed loop: the firmware's rates
+  opt.controller.envelope.stroke_m = 1.0;
   opt.ground = ground;
   return sim::run_rig_mode(paper_2dof(), opt);
 }
@@ -289,7 +294,7 @@ TEST(MultiRateAcceptance, TheInterlockWithAMultiRateLimit) {
   req.model = model;
   req.mode = sim::EmulationMode::rig;
   req.dt_s = kTick;
-  req.controller.stroke_limit_m = 1.0;
+  req.controller.envelope.stroke_m = 1.0;
   req.controller.force_limit_N = 1e7;
   req.controller.substeps = 10;
   req.controller.command_order = 3;

@@ -542,7 +542,7 @@ TEST(ProtocolStatus, HeartbeatRoundTrip) {
 
 TEST(ProtocolStatus, ControllerStatusRoundTrip) {
   for (std::uint8_t reason = 0; reason <= kMaxTripReason; ++reason) {
-    ControllerStatus in{static_cast<std::uint8_t>(reason), ControllerState::tripped, static_cast<TripReason>(reason),
+    ControllerStatus in{static_cast<std::uint8_t>(reason % 16), ControllerState::tripped, static_cast<TripReason>(reason),
                         static_cast<std::uint8_t>(reason % 9)};
     CanFrame f{};
     CHECK(encode_controller_status(in, 0, f) == EncodeResult::ok);
@@ -550,7 +550,7 @@ TEST(ProtocolStatus, ControllerStatusRoundTrip) {
     LONGS_EQUAL(4, f.len);
     ControllerStatus out;
     CHECK(decode_controller_status(f, 0, out) == DecodeResult::ok);
-    LONGS_EQUAL(reason, out.counter);
+    LONGS_EQUAL(reason % 16, out.counter);
     LONGS_EQUAL(static_cast<int>(ControllerState::tripped), static_cast<int>(out.state));
     LONGS_EQUAL(reason, static_cast<int>(out.trip_reason));
     LONGS_EQUAL(reason % 9, out.trip_actuator);

@@ -11,8 +11,8 @@
 //   start()      ARMED -> RUNNING.
 //   tick(in)     RUNNING: integrate (every `substeps` ticks), generate the command, compensate,
 //                monitor. A protection trip latches TRIPPED(reason); finish() (the record
-//                ended) goes to COMPLETED. Both ramp the command to the safe position over
-//                ramp_time_s (half cosine, never a step).
+//                ended) goes to COMPLETED. Both ramp the command to the safe position from the
+//                last command sent (safe_ramp.hpp: within the envelope, never a step).
 //                In IDLE / ARMED the command holds the safe position.
 //   stop()       RUNNING -> TRIPPED(operator_stop).
 //   fault(r)     RUNNING -> TRIPPED(r), for protections outside the controller (ControllerNode).
@@ -25,8 +25,23 @@
 // target reaches the generator at tick target_latency_ticks of the block; the generator
 // extrapolates until then. Delay compensation, the delay estimators and every protection run at
 // dt. substeps = 1 is the single-rate loop, bit for bit.
-// Nothing else moves the actuator. No heap, no exceptions; Scalar = float, double or
-// rths::fixed::Q (the integrator's arithmetic); the monitors work in double.
+// The monitors, each a class of its own (docs/safety.md):
+//   CommandEnvelope      stroke, velocity and acceleration of every new command, before it is
+//                        sent; a command that breaks one is never sent           (always on)
+//   InstabilityDetector  high-frequency growth of command - target, in ticks       (always on)
+//   FrozenSensorMonitor  a measured displacement frozen while its command moves    (always on)
+//   DelayInterlock       the residual delay against the limit's threshold          (interlock)
+//   EnergyIndicator      energy injected by the interface against the damping's    (interlock)
+// plus the limits on the feedback (stroke, force, finiteness, staleness, the ground stream, the
+// tick's deadline). Nothing else moves the actuator. No heap, no exceptions; Scalar = float,
+// double or rths::fixed::Q (the integrator's arithmetic); the monitors work in double.
+//
+// Template parameters:
+//   N                numerical floors (the substructure's DOFs), >= 1
+//   R                actuators (interface DOFs), 1..N
+//   Scalar           the integrator's arithmetic (scalar.hpp)
+//   HistoryCapacity  samples of reference kept by each delay estimator: must be at least
+//                    tau_max / dt + 3 (configure() refuses otherwise; the estimator would freeze)
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -34,10 +49,17 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "rths/control/command_envelope.hpp"
 #include "rths/control/command_generator.hpp"
 #include "rths/control/controller_config.hpp"
 #include "rths/control/delay_compensation.hpp"
 #include "rths/control/delay_estimator.hpp"
+#include "rths/control/delay_interlock.hpp"
+#include "rths/control/energy_indicator.hpp"
+#include "rths/control/frozen_sensor_monitor.hpp"
+#include "rths/control/instability_detector.hpp"
+#include "rths/control/precondition.hpp"
+#include "rths/control/safe_ramp.hpp"
 #include "rths/control/scalar.hpp"
 #include "rths/control/substructure.hpp"
 #include "rths/control/substructure_from_model.hpp"
@@ -64,6 +86,7 @@ struct TickOutput {
   TripReason trip_reason = TripReason::none;
 };
 
+// bad_config: configure_error() names the setting.
 enum class ConfigureStatus : std::uint8_t { ok, running, bad_model, bad_substructure, bad_config };
 
 enum class ArmStatus : std::uint8_t {
@@ -85,22 +108,27 @@ inline const char* describe(ArmStatus s) {
 
 template <int N, int R, typename Scalar, int HistoryCapacity = 256>
 class Controller {
+  static_assert(N >= 1, "the numerical substructure needs at least one floor");
+  static_assert(R >= 1 && R <= N, "1..N actuators: each drives an interface DOF of the numerical substructure");
+  static_assert(HistoryCapacity >= 4, "the delay estimators need at least 4 samples (and tau_max / dt + 3)");
+
  public:
   using Sub = GuiLambdaSubstructure<N, R, Scalar>;
   using VecR = Eigen::Matrix<double, R, 1>;
 
-  // Preconditions: stories[0..count) is the whole frame; dt_s is the controller's tick (the
-  // integration step is cfg.substeps * dt_s).
+  Controller() = default;
+  // One controller owns one test: a copy would be a second controller of the same actuators.
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  // Preconditions: stories[0..count) is the whole frame (stories non-null); dt_s is the
+  // controller's tick (the integration step is cfg.substeps * dt_s).
   ConfigureStatus configure(const model::Story* stories, std::size_t count, double dt_s, double lambda,
                             const ControllerConfig& cfg) {
     if (state_ == State::running) return ConfigureStatus::running;
-    if (cfg.polynomial_order < 0 || cfg.polynomial_order > kMaxExtrapolationOrder || !(cfg.ramp_time_s >= 0.0) ||
-        !(cfg.stroke_limit_m > 0.0) || !(cfg.force_limit_N > 0.0) || cfg.stale_feedback_ticks < 1 ||
-        cfg.ground_underrun_ticks < 1 ||
-        cfg.energy_confirm_windows < 1 || cfg.energy_confirm_windows >= kEnergyHistory ||
-        cfg.substeps < 1 || cfg.substeps > kMaxSubsteps || cfg.command_order < 1 || cfg.command_order > kMaxCommandOrder ||
-        cfg.target_latency_ticks < 0 || cfg.target_latency_ticks >= cfg.substeps)
-      return ConfigureStatus::bad_config;
+    if (!RTHS_EXPECT(stories != nullptr || count == 0)) return ConfigureStatus::bad_model;
+    configure_error_ = check_config(cfg, dt_s, HistoryCapacity);
+    if (configure_error_ != nullptr) return ConfigureStatus::bad_config;
     SubstructureParams<N, R> p;
     build_result_ = build_substructure<N, R>(stories, count, dt_s * cfg.substeps, lambda, p);
     if (build_result_ != BuildResult::ok) return ConfigureStatus::bad_model;
@@ -112,17 +140,23 @@ class Controller {
     step_s_ = dt_s * cfg.substeps;
     lambda_ = lambda;
     model_hash_ = model::model_hash(stories, count);
-    mass_ = p.mass;
-    stiffness_ = p.stiffness;
-    damping_ = p.damping;
-    for (int j = 0; j < R; ++j) interface_sign_(j) = p.command_rows.row(j).dot(p.force_input.col(j)) < 0.0 ? -1.0 : 1.0;
+    VecR interface_sign;
+    for (int j = 0; j < R; ++j) interface_sign(j) = p.command_rows.row(j).dot(p.force_input.col(j)) < 0.0 ? -1.0 : 1.0;
+    energy_.configure(cfg.energy, dt_s, p.mass, p.stiffness, p.damping, interface_sign);
+    DelayEstimatorConfig a = cfg.actuator_estimator;
+    DelayEstimatorConfig r = cfg.residual_estimator;
+    a.dt_s = dt_s;
+    r.dt_s = dt_s;
     for (int i = 0; i < R; ++i) {
-      DelayEstimatorConfig a = cfg.actuator_estimator, r = cfg.residual_estimator;
-      a.dt_s = r.dt_s = dt_s;
-      actuator_est_[static_cast<std::size_t>(i)].configure(a);
-      residual_est_[static_cast<std::size_t>(i)].configure(r);
+      actuator_est_[i].configure(a);
+      residual_est_[i].configure(r);
     }
     compensator_.configure(cfg.compensation, cfg.polynomial_order, dt_s, cfg.compensated_delay_s);
+    envelope_.configure(cfg.envelope, dt_s);
+    instability_.configure(cfg.instability);
+    frozen_sensor_.configure(cfg.frozen_sensor, dt_s);
+    delay_interlock_.configure(cfg.delay_confirm_s, dt_s);
+    delay_interlock_.disarm();
     has_limit_ = false;
     enter(State::idle);
     return ConfigureStatus::ok;
@@ -135,11 +169,13 @@ class Controller {
     if (artifact == nullptr) {
       if (cfg_.interlock) return ArmStatus::limit_required;
       has_limit_ = false;
+      delay_interlock_.disarm();
     } else {
       last_arm_check_ = limit::check_for_arming(*artifact, model_hash_, dt_, lambda_, loop_rates());
       if (last_arm_check_ != limit::ArmCheck::ok) return ArmStatus::artifact_rejected;
       limit_ = *artifact;
       has_limit_ = true;
+      delay_interlock_.arm(limit_.trip_threshold_s());
     }
     enter(State::armed);
     return ArmStatus::ok;
@@ -155,21 +191,17 @@ class Controller {
     last_target_ = current_targets();
     last_command_ = command_from(last_target_);
     for (int i = 0; i < R; ++i) {
-      actuator_est_[static_cast<std::size_t>(i)].reset();
-      residual_est_[static_cast<std::size_t>(i)].reset();
+      actuator_est_[i].reset();
+      residual_est_[i].reset();
     }
     stale_ = 0;
     ground_underruns_ = 0;
-    delay_ticks_ = 0;
-    energy_injected_J_ = energy_dissipated_J_ = 0.0;
-    window_start_injected_J_ = window_start_dissipated_J_ = 0.0;
-    window_max_mech_J_ = 0.0;
-    window_ticks_ = 0;
-    bad_windows_ = 0;
-    window_count_ = 0;
-    for (double& e : window_mech_) e = 0.0;
-    prev_measured_.setZero();
-    prev_target_ = last_target_;
+    energy_.reset(last_target_);
+    envelope_.reset(VecR::Constant(cfg_.safe_position_m));  // what IDLE / ARMED held
+    instability_.reset();
+    frozen_sensor_.reset();
+    delay_interlock_.reset();
+    trip_actuator_ = -1;
     ticks_ = 0;
     enter(State::running);
     return true;
@@ -213,8 +245,8 @@ class Controller {
     if (state_ == State::running) run_tick(in);
     if (state_ == State::completed || state_ == State::tripped) {
       ramp_elapsed_s_ += dt_;
-      for (int i = 0; i < R; ++i)
-        last_command_(i) = ramp_value(ramp_from_(i), cfg_.safe_position_m, ramp_elapsed_s_, cfg_.ramp_time_s);
+      for (int i = 0; i < R; ++i) last_command_(i) = ramp_[i].at(ramp_elapsed_s_);
+      envelope_.record_sent(last_command_);
     } else if (state_ != State::running) {
       last_command_.setConstant(cfg_.safe_position_m);
     }
@@ -227,18 +259,30 @@ class Controller {
   State state() const { return state_; }
   TripReason trip_reason() const { return trip_reason_; }
   double trip_time_s() const { return trip_time_s_; }
+  // The actuator (0-based) a trip concerns (envelope, instability, frozen sensor); -1 otherwise.
+  int trip_actuator() const { return trip_actuator_; }
   double time_s() const { return static_cast<double>(ticks_) * dt_; }
-  bool ramp_done() const { return ramp_elapsed_s_ >= cfg_.ramp_time_s; }
+  bool ramp_done() const { return ramp_elapsed_s_ >= ramp_duration_s_; }
+  // How long the ramp home in progress (or the last one) takes [s].
+  double ramp_duration_s() const { return ramp_duration_s_; }
+  // The setting configure() refused (ConfigureStatus::bad_config), else nullptr.
+  const char* configure_error() const { return configure_error_; }
   // Largest residual (target -> measured) delay estimate over the actuators.
   double residual_delay_s() const {
     double m = -1e9;
     for (const auto& e : residual_est_) m = std::max(m, e.estimate_s());
     return m;
   }
-  double actuator_delay_s(int i) const { return actuator_est_[static_cast<std::size_t>(i)].estimate_s(); }
+  // Precondition: 0 <= i < R.
+  double actuator_delay_s(int i) const {
+    if (!RTHS_EXPECT(i >= 0 && i < R)) return 0.0;
+    return actuator_est_[i].estimate_s();
+  }
   double compensated_delay_s() const { return compensator_.compensated_delay_s(); }
-  double injected_energy_J() const { return energy_injected_J_; }
-  double trip_threshold_s() const { return has_limit_ ? limit_.trip_threshold_s() : 0.0; }
+  double injected_energy_J() const { return energy_.injected_J(); }
+  double trip_threshold_s() const { return delay_interlock_.threshold_s(); }
+  // The last command sent (the ramp included) and the envelope it was checked against.
+  const CommandEnvelope<R>& envelope() const { return envelope_; }
   const Sub& substructure() const { return sub_; }
   const CommandGenerator<R, Scalar>& command_generator() const { return generator_; }
   // The loop's rates as the limit artifact records them.
@@ -277,12 +321,29 @@ class Controller {
     if (s != state_) ++transitions_;
     state_ = s;
   }
+  // The ramp home starts from the last command sent, moving as it moved, or from the measured
+  // position (at rest) where that is closer to safe: a position the actuator is already at.
   void begin_ramp() {
-    ramp_from_ = last_command_;
+    const CommandEnvelopeConfig& env = cfg_.envelope;
+    const VecR& sent = envelope_.last_sent();
+    const VecR rate = envelope_.last_velocity();
+    const VecR& measured = feedback_.measured_displacement_m;
+    const double safe = cfg_.safe_position_m;
+    ramp_duration_s_ = 0.0;
+    for (int i = 0; i < R; ++i) {
+      const bool from_measured = std::isfinite(measured(i)) && std::abs(measured(i) - safe) < std::abs(sent(i) - safe);
+      if (from_measured) {
+        ramp_[i].begin(measured(i), 0.0, safe, cfg_.ramp_time_s, env.velocity_mps, env.acceleration_mps2);
+      } else {
+        ramp_[i].begin(sent(i), rate(i), safe, cfg_.ramp_time_s, env.velocity_mps, env.acceleration_mps2);
+      }
+      ramp_duration_s_ = std::max(ramp_duration_s_, ramp_[i].duration_s());
+    }
     ramp_elapsed_s_ = 0.0;
   }
-  void trip(TripReason r) {
+  void trip(TripReason r, int actuator = -1) {
     trip_reason_ = r;
+    trip_actuator_ = actuator;
     trip_time_s_ = time_s();
     begin_ramp();
     enter(State::tripped);
@@ -305,13 +366,16 @@ class Controller {
     const VecR& x = feedback_.measured_displacement_m;
     const VecR& f = feedback_.measured_force_N;
     if (!x.allFinite() || !f.allFinite() || !std::isfinite(in.ground_accel_mps2)) return trip(TripReason::not_finite);
-    if ((x.array().abs() > cfg_.stroke_limit_m).any()) return trip(TripReason::stroke_limit);
-    if ((f.array().abs() > cfg_.force_limit_N).any()) return trip(TripReason::force_limit);
+    for (int i = 0; i < R; ++i) {
+      if (std::abs(x(i)) > cfg_.envelope.stroke_m) return trip(TripReason::stroke_limit, i);
+      if (std::abs(f(i)) > cfg_.force_limit_N) return trip(TripReason::force_limit, i);
+    }
+    if (frozen_sensor_.update(x, last_command_)) return trip(TripReason::frozen_sensor, frozen_sensor_.actuator());
 
     // Delay estimates: the command sent last tick and the target were both meant for now.
     for (int i = 0; i < R; ++i) {
-      actuator_est_[static_cast<std::size_t>(i)].update(last_command_(i), x(i));
-      residual_est_[static_cast<std::size_t>(i)].update(last_target_(i), x(i));
+      actuator_est_[i].update(last_command_(i), x(i));
+      residual_est_[i].update(last_target_(i), x(i));
     }
     if (cfg_.compensation == CompensationMode::adaptive) {
       double tau = 0.0;
@@ -319,12 +383,7 @@ class Controller {
       compensator_.track_delay(tau);
     }
 
-    // Spurious energy of the interface: the work its forces do on the numerical side plus the work
-    // the actuator does on the specimen, sum_j s_j f_j (dx_measured - dx_target), with s_j the
-    // sign of c_j . U_j (-1 for a specimen standing on a numerical floor: docs/safety.md).
-    energy_injected_J_ += (interface_sign_.array() * f.array() * ((x - prev_measured_) - (last_target_ - prev_target_)).array()).sum();
-    prev_measured_ = x;
-    prev_target_ = last_target_;
+    energy_.add_interface_work(x, f, last_target_);
 
     // Integrate: finish the step with the forces measured at the block's first tick, start the
     // next one. Whole in that tick, or in slices over target_latency_ticks + 1 ticks.
@@ -332,7 +391,7 @@ class Controller {
     if (last_slice == 0 && block_tick_ == 0) {
       sub_.correct(Scalar(in.ground_accel_mps2), to_scalar(f));
       if (!all_healthy(sub_.acceleration())) return trip(TripReason::not_finite);
-      energy_dissipated_J_ += step_s_ * velocity_dot(damping_);
+      energy_.add_dissipated(step_s_ * energy_.damping_power(velocity()));
       sub_.predict();
       if (!all_healthy(sub_.displacement()) || !all_healthy(sub_.velocity())) return trip(TripReason::not_finite);
       if (cfg_.substeps > 1) generator_.set_target(sub_.interface_targets());
@@ -344,29 +403,50 @@ class Controller {
     // return, bit for bit, without its Lagrange weights).
     const VecRS reference = cfg_.substeps == 1 ? sub_.interface_targets() : generator_.next();
     for (int i = 0; i < R; ++i) last_target_(i) = as_double(reference(i));
-    last_command_ = command_from(last_target_);
-    if (!last_command_.allFinite()) return trip(TripReason::not_finite);
-    if ((last_command_.array().abs() > cfg_.stroke_limit_m).any()) return trip(TripReason::stroke_limit);
+
+    // The new command: sent only if it passes the detector and the envelope; a refused one is
+    // not sent, and the ramp starts from the command before it.
+    const VecR command = command_from(last_target_);
+    if (!command.allFinite()) return trip(TripReason::not_finite);
+    if (instability_.update(command, last_target_)) return trip(TripReason::instability, instability_.actuator());
+    const EnvelopeVerdict v = envelope_.check(command);
+    if (!v.ok()) return trip(envelope_trip(v.broken), v.actuator);
+    last_command_ = command;
+    envelope_.record_sent(command);
 
     if (cfg_.interlock) monitor_interlock();
+  }
+
+  static TripReason envelope_trip(EnvelopeLimit l) {
+    switch (l) {
+      case EnvelopeLimit::stroke: return TripReason::stroke_limit;
+      case EnvelopeLimit::velocity: return TripReason::velocity_limit;
+      case EnvelopeLimit::acceleration: return TripReason::acceleration_limit;
+      case EnvelopeLimit::not_finite:
+      case EnvelopeLimit::none: break;
+    }
+    return TripReason::not_finite;
   }
 
   // One slice of a step spread over target_latency_ticks + 1 ticks (kept out of run_tick, which
   // stays small for the single-rate loop). False: the step produced a non-finite value.
   bool integrate_slice(const TickInput<R>& in, const VecR& f) {
     const int last_slice = cfg_.target_latency_ticks;
-    if (block_tick_ == 0) sub_.begin_step(Scalar(in.ground_accel_mps2), to_scalar(f)), step_dissipation_ = 0.0;
+    if (block_tick_ == 0) {
+      sub_.begin_step(Scalar(in.ground_accel_mps2), to_scalar(f));
+      step_dissipation_ = 0.0;
+    }
     const int slices = last_slice + 1;
     const int first = block_tick_ * Sub::kStepRows / slices, end = (block_tick_ + 1) * Sub::kStepRows / slices;
     sub_.step_rows(first, end);
     // The energy the step dissipates, v C v of the velocity it starts from, row by row with the step.
     if (first < N) {
       const Eigen::Matrix<double, N, 1> v = velocity();
-      for (int i = first; i < end && i < N; ++i) step_dissipation_ += v(i) * damping_.row(i).dot(v);
+      for (int i = first; i < end && i < N; ++i) step_dissipation_ += energy_.damping_power_row(i, v);
     }
     if (block_tick_ != last_slice) return true;
     if (!all_healthy(sub_.pending_acceleration())) return false;
-    energy_dissipated_J_ += step_s_ * step_dissipation_;
+    energy_.add_dissipated(step_s_ * step_dissipation_);
     sub_.commit_step();
     if (!all_healthy(sub_.displacement()) || !all_healthy(sub_.velocity())) return false;
     generator_.set_target(sub_.interface_targets());
@@ -378,49 +458,19 @@ class Controller {
     for (int i = 0; i < N; ++i) v(i) = as_double(sub_.velocity()(i));
     return v;
   }
-  double velocity_dot(const Eigen::Matrix<double, N, N>& m) const {
-    const Eigen::Matrix<double, N, 1> v = velocity();
-    return v.dot(m * v);
+  Eigen::Matrix<double, N, 1> displacement() const {
+    Eigen::Matrix<double, N, 1> d;
+    for (int i = 0; i < N; ++i) d(i) = as_double(sub_.displacement()(i));
+    return d;
   }
 
   void monitor_interlock() {
-    // tau_cr interlock: the residual loop delay at or above the threshold for the confirmation time.
-    if (has_limit_ && residual_delay_s() >= limit_.trip_threshold_s()) {
-      if (static_cast<double>(++delay_ticks_) * dt_ >= cfg_.delay_confirm_s) return trip(TripReason::delay_limit);
-    } else {
-      delay_ticks_ = 0;
-    }
-    // Energy indicator: net energy the interface injected over a window, against the
-    // substructure's mechanical energy; persistent excess over consecutive windows trips.
-    Eigen::Matrix<double, N, 1> d, v;
-    for (int i = 0; i < N; ++i) d(i) = as_double(sub_.displacement()(i)), v(i) = as_double(sub_.velocity()(i));
-    const double mech = 0.5 * v.dot(mass_ * v) + 0.5 * d.dot(stiffness_ * d);
-    window_max_mech_J_ = std::max(window_max_mech_J_, mech);
-    const int window_ticks = std::max(1, static_cast<int>(std::lround(cfg_.energy_window_s / dt_)));
-    if (++window_ticks_ >= window_ticks) {
-      // The interface's spurious energy over the window against what the numerical damping
-      // dissipated in it: an instability injects more than the loop's damping removes.
-      const double injected = energy_injected_J_ - window_start_injected_J_;
-      const double dissipated = energy_dissipated_J_ - window_start_dissipated_J_;
-      window_start_injected_J_ = energy_injected_J_;
-      window_start_dissipated_J_ = energy_dissipated_J_;
-      const bool bad = window_max_mech_J_ > cfg_.energy_floor_J && injected > cfg_.energy_ratio_limit * dissipated;
-      bad_windows_ = bad ? bad_windows_ + 1 : 0;
-      // Forced resonance also injects energy for a while (the specimen's own damping, which the
-      // controller cannot see, absorbs it); an instability keeps injecting while the response
-      // grows. Both must hold over the confirmation windows.
-      const int k = cfg_.energy_confirm_windows;
-      const double before = window_mech_[static_cast<std::size_t>((window_count_ + kEnergyHistory - k) % kEnergyHistory)];
-      window_mech_[static_cast<std::size_t>(window_count_ % kEnergyHistory)] = window_max_mech_J_;
-      ++window_count_;
-      const bool growing = window_count_ > k && window_max_mech_J_ >= cfg_.energy_growth_limit * before;
-      window_max_mech_J_ = 0.0;
-      window_ticks_ = 0;
-      if (bad_windows_ >= k && growing) return trip(TripReason::energy_injection);
-    }
+    if (delay_interlock_.update(residual_delay_s())) return trip(TripReason::delay_limit);
+    if (energy_.update(displacement(), velocity())) return trip(TripReason::energy_injection);
   }
 
   ControllerConfig cfg_{};
+  const char* configure_error_ = nullptr;
   double dt_ = 1.0, lambda_ = 4.0, step_s_ = 1.0;
   Sub sub_;
   CommandGenerator<R, Scalar> generator_;
@@ -429,33 +479,30 @@ class Controller {
   DelayCompensator<R, Scalar> compensator_;
   DelayEstimator<HistoryCapacity> actuator_est_[R];
   DelayEstimator<HistoryCapacity> residual_est_[R];
+  CommandEnvelope<R> envelope_;
+  InstabilityDetector<R> instability_;
+  FrozenSensorMonitor<R> frozen_sensor_;
+  DelayInterlock delay_interlock_;
+  EnergyIndicator<N, R> energy_;
   crypto::Sha256Digest model_hash_{};
   limit::LimitArtifact limit_{};
   bool has_limit_ = false;
-  Eigen::Matrix<double, N, N> mass_, stiffness_, damping_;
-  VecR interface_sign_ = VecR::Ones();
   limit::ArmCheck last_arm_check_ = limit::ArmCheck::ok;
   BuildResult build_result_ = BuildResult::ok;
   ConfigureResult configure_result_ = ConfigureResult::ok;
 
   State state_ = State::idle;
   TripReason trip_reason_ = TripReason::none;
+  int trip_actuator_ = -1;
   std::uint32_t transitions_ = 0;
   double trip_time_s_ = 0.0;
   long ticks_ = 0;
   TickInput<R> feedback_{};
   int stale_ = 0;
   int ground_underruns_ = 0;
-  VecR last_target_ = VecR::Zero(), last_command_ = VecR::Zero(), ramp_from_ = VecR::Zero();
-  VecR prev_measured_ = VecR::Zero(), prev_target_ = VecR::Zero();
-  double ramp_elapsed_s_ = 1e9;
-  long delay_ticks_ = 0;
-  double energy_injected_J_ = 0.0, energy_dissipated_J_ = 0.0, window_max_mech_J_ = 0.0;
-  double window_start_injected_J_ = 0.0, window_start_dissipated_J_ = 0.0;
-  int window_ticks_ = 0, bad_windows_ = 0;
-  static constexpr int kEnergyHistory = 16;  // windows of mechanical energy kept (confirm <= 15)
-  double window_mech_[kEnergyHistory] = {};
-  long window_count_ = 0;
+  VecR last_target_ = VecR::Zero(), last_command_ = VecR::Zero();
+  SafeRamp ramp_[R];
+  double ramp_elapsed_s_ = 1e9, ramp_duration_s_ = 0.0;
 };
 
 }  // namespace rths::control

@@ -46,6 +46,10 @@ inline protocol::TripReason to_protocol(TripReason r) {
     case TripReason::ground_motion_underrun: return protocol::TripReason::ground_motion;
     case TripReason::node_fault: return protocol::TripReason::node_fault;
     case TripReason::bus_off: return protocol::TripReason::bus_off;
+    case TripReason::velocity_limit: return protocol::TripReason::velocity_limit;
+    case TripReason::acceleration_limit: return protocol::TripReason::acceleration_limit;
+    case TripReason::instability: return protocol::TripReason::instability;
+    case TripReason::frozen_sensor: return protocol::TripReason::frozen_sensor;
   }
   return protocol::TripReason::internal;
 }
@@ -71,7 +75,9 @@ class ControllerNode {
 
   // Preconditions: config.actuator_count == R and protocol::is_valid(config); `port` outlives this.
   ControllerNode(hal::CanPort& port, const protocol::Config& config, double dt_s)
-      : port_(port), cfg_(config), dt_(dt_s), range_(protocol::feedback_range(config)) {}
+      : port_(port), cfg_(config), dt_(dt_s), range_(protocol::feedback_range(config)) {
+    RTHS_EXPECT(config.actuator_count == R);
+  }
   ControllerNode(const ControllerNode&) = delete;
   ControllerNode& operator=(const ControllerNode&) = delete;
 
@@ -127,10 +133,16 @@ class ControllerNode {
       for (int j = 0; j < R; ++j) {
         const auto i = static_cast<std::size_t>(j);
         input_.measured_force_N(j) = fb.force_n[i];
-        if (protocol::at_range_edge(fb.force_n[i], range_.force_n)) edge = true, fault = TripReason::force_limit;
+        if (protocol::at_range_edge(fb.force_n[i], range_.force_n)) {
+          edge = true;
+          fault = TripReason::force_limit;
+        }
         if (fb.displacement_mask & (1u << j)) {
           input_.measured_displacement_m(j) = fb.displacement_m[i];
-          if (protocol::at_range_edge(fb.displacement_m[i], range_.displacement_m)) edge = true, fault = TripReason::stroke_limit;
+          if (protocol::at_range_edge(fb.displacement_m[i], range_.displacement_m)) {
+            edge = true;
+            fault = TripReason::stroke_limit;
+          }
         }
       }
       if (edge) ++counters_.range_edge_frames;
@@ -169,6 +181,7 @@ class ControllerNode {
       st.counter = status_counter_++ % protocol::SequenceTracker::kModulus;
       st.state = to_protocol(out.state);
       st.trip_reason = to_protocol(out.trip_reason);
+      st.trip_actuator = ctl_.trip_actuator() >= 0 ? static_cast<std::uint8_t>(ctl_.trip_actuator() + 1) : 0;
       send(protocol::encode_controller_status(st, cfg_.id_offset, frame_));
     }
     return out;

@@ -1,5 +1,5 @@
 #pragma once
-// Why a test stopped, and the smooth ramp that takes the actuators to the safe position.
+// The controller's states, and why a test stopped (the ramp home is safe_ramp.hpp).
 
 #include <cmath>
 #include <cstdint>
@@ -12,7 +12,7 @@ enum class TripReason : std::uint8_t {
   none = 0,
   delay_limit,      // the residual loop delay stayed at or above tau_cr - margin
   energy_injection, // the interface kept injecting energy
-  stroke_limit,     // a commanded or measured displacement beyond the stroke limit
+  stroke_limit,     // a new command or a measured displacement beyond the stroke limit
   force_limit,      // a measured force beyond the force limit
   not_finite,       // NaN / infinity / saturated arithmetic in the loop
   stale_feedback,   // no fresh feedback frame for too many ticks
@@ -21,6 +21,10 @@ enum class TripReason : std::uint8_t {
   ground_motion_underrun,  // the streamed ground motion ran dry for too many ticks
   node_fault,       // the actuator node flagged a fault in its feedback (sensor, limit, ...)
   bus_off,          // the controller's CAN port went bus-off: no command reaches the node
+  velocity_limit,      // a new command moved faster than the envelope's velocity limit
+  acceleration_limit,  // a new command broke the envelope's acceleration limit
+  instability,      // the command-minus-target error grew at high frequency (chatter)
+  frozen_sensor,    // a measured displacement stayed frozen while its command moved
 };
 
 inline const char* to_string(State s) {
@@ -48,17 +52,12 @@ inline const char* to_string(TripReason r) {
     case TripReason::ground_motion_underrun: return "ground_motion_underrun";
     case TripReason::node_fault: return "node_fault";
     case TripReason::bus_off: return "bus_off";
+    case TripReason::velocity_limit: return "velocity_limit";
+    case TripReason::acceleration_limit: return "acceleration_limit";
+    case TripReason::instability: return "instability";
+    case TripReason::frozen_sensor: return "frozen_sensor";
   }
   return "?";
-}
-
-// Half-cosine ramp from `from` to `to` over `duration` seconds: no step in position, zero
-// velocity at both ends, peak velocity pi/2 |to - from| / duration.
-inline double ramp_value(double from, double to, double elapsed, double duration) {
-  if (!(duration > 0.0) || elapsed >= duration) return to;
-  if (elapsed <= 0.0) return from;
-  const double w = 0.5 * (1.0 - std::cos(3.14159265358979323846 * elapsed / duration));
-  return from + (to - from) * w;
 }
 
 }  // namespace rths::control

@@ -53,8 +53,12 @@ enum class TripReason : std::uint8_t {
   energy_injection = 12,    // the interface kept injecting energy (docs/safety.md)
   ground_motion = 13,       // the streamed ground motion ran dry (underruns)
   bus_off = 14,             // the controller's CAN controller went bus-off
+  velocity_limit = 15,      // a new command broke the command envelope's velocity limit
+  acceleration_limit = 16,  // ... its acceleration limit
+  instability = 17,         // high-frequency growth of command - target (chatter)
+  frozen_sensor = 18,       // a measured displacement froze while its command moved
 };
-inline constexpr std::uint8_t kMaxTripReason = 14;
+inline constexpr std::uint8_t kMaxTripReason = 18;
 
 // Actuator node fault bits (NodeStatus::faults).
 namespace node_fault {
