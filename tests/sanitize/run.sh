@@ -14,11 +14,12 @@ case "$kind" in
   address,undefined)
     config=(-DCMAKE_CXX_COMPILER=clang++ -DRTHS_FUZZ=ON)
     targets=(rths_firmware_tests rths_hal_tests rths_analysis_tests rths_host_tests rths-protocol-vectors fuzz_targets)
-    # Two groups are left out for their time: RigEmulation repeats the rig-mode emulation of other
-    # groups (PaperEmulation, ActuatorNode, the CLI groups) over long delay sweeps (144 s here),
-    # and MultiRateAcceptance bisects over rig-mode runs of the multi-rate loop and the lifted model
+    # Three groups are left out for their time: RigEmulation and RigProtection repeat the rig-mode
+    # emulation of other groups (PaperEmulation, ActuatorNode, the CLI groups; the monitors'
+    # own groups) over long records and delay sweeps (RigEmulation: 144 s here), and
+    # MultiRateAcceptance bisects over rig-mode runs of the multi-rate loop and the lifted model
     # that MultiRateLoop, MultiRateAnalysis and MultiRateRig run here (222 s).
-    select=(-L '^unit$' -E '^unit\.(RigEmulation|MultiRateAcceptance)$') ;;
+    select=(-L '^unit$' -E '^unit\.(RigEmulation|RigProtection|MultiRateAcceptance)$') ;;
   thread)
     config=()
     targets=(rths_firmware_tests rths_hal_tests)

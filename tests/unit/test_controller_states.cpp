@@ -234,26 +234,94 @@ TEST(ControllerStates, StaleFeedbackTrips) {
   }
 }
 
-TEST(ControllerStates, ConfigureRefusesEveryBadSettingAndChangesNothing) {
+TEST(ControllerStates, ConfigureRefusesEveryBadSettingNamesItAndChangesNothing) {
   f->configure();
   const std::uint32_t before = f->ctl.transitions();
-  std::vector<std::pair<const char*, void (*)(ControllerConfig&)>> bad = {
-      {"polynomial_order -1", [](ControllerConfig& c) { c.polynomial_order = -1; }},
-      {"polynomial_order 4", [](ControllerConfig& c) { c.polynomial_order = 4; }},
-      {"ramp_time_s NaN", [](ControllerConfig& c) { c.ramp_time_s = std::numeric_limits<double>::quiet_NaN(); }},
-      {"stroke_limit_m 0", [](ControllerConfig& c) { c.envelope.stroke_m = 0.0; }},
-      {"force_limit_N -1", [](ControllerConfig& c) { c.force_limit_N = -1.0; }},
-      {"stale_feedback_ticks 0", [](ControllerConfig& c) { c.stale_feedback_ticks = 0; }},
-      {"ground_underrun_ticks 0", [](ControllerConfig& c) { c.ground_underrun_ticks = 0; }},
-      {"energy_confirm_windows 0", [](ControllerConfig& c) { c.energy.confirm_windows = 0; }},
+  struct Bad {
+    const char* named;  // configure_error() contains this
+    void (*edit)(ControllerConfig&);
   };
-  for (const auto& [what, edit] : bad) {
+  const std::vector<Bad> bad = {
+      {"polynomial_order", [](ControllerConfig& c) { c.polynomial_order = -1; }},
+      {"polynomial_order", [](ControllerConfig& c) { c.polynomial_order = 4; }},
+      {"ramp_time_s", [](ControllerConfig& c) { c.ramp_time_s = std::numeric_limits<double>::quiet_NaN(); }},
+      {"envelope.stroke_m", [](ControllerConfig& c) { c.envelope.stroke_m = 0.0; }},
+      {"envelope.velocity_mps", [](ControllerConfig& c) { c.envelope.velocity_mps = 0.0; }},
+      {"envelope.acceleration_mps2", [](ControllerConfig& c) { c.envelope.acceleration_mps2 = -1.0; }},
+      {"safe_position_m", [](ControllerConfig& c) { c.safe_position_m = 0.2; }},
+      {"force_limit_N", [](ControllerConfig& c) { c.force_limit_N = -1.0; }},
+      {"stale_feedback_ticks", [](ControllerConfig& c) { c.stale_feedback_ticks = 0; }},
+      {"ground_underrun_ticks", [](ControllerConfig& c) { c.ground_underrun_ticks = 0; }},
+      {"energy.confirm_windows", [](ControllerConfig& c) { c.energy.confirm_windows = 0; }},
+      {"energy.window_s", [](ControllerConfig& c) { c.energy.window_s = 0.0; }},
+      {"instability.growth", [](ControllerConfig& c) { c.instability.growth = 0.5; }},
+      {"frozen_sensor.window_s", [](ControllerConfig& c) { c.frozen_sensor.window_s = -1.0; }},
+      {"delay_confirm_s", [](ControllerConfig& c) { c.delay_confirm_s = -0.1; }},
+      {"substeps", [](ControllerConfig& c) { c.substeps = 65; }},
+      // 0.2 s at 2048 Hz is 410 samples: more than the 256 the default HistoryCapacity keeps.
+      {"HistoryCapacity", [](ControllerConfig& c) { c.residual_estimator.tau_max_s = 0.2; }},
+  };
+  for (const Bad& b : bad) {
     ControllerConfig c = f->cfg;
-    edit(c);
-    CHECK_TEXT(f->ctl.configure(f->stories.data(), f->stories.size(), kDt, 4.0, c) == ConfigureStatus::bad_config, what);
+    b.edit(c);
+    CHECK_TEXT(f->ctl.configure(f->stories.data(), f->stories.size(), kDt, 4.0, c) == ConfigureStatus::bad_config, b.named);
+    CHECK_TRUE(f->ctl.configure_error() != nullptr);
+    STRCMP_CONTAINS(b.named, f->ctl.configure_error());
   }
   LONGS_EQUAL(before, f->ctl.transitions());
   CHECK_TRUE(f->ctl.state() == State::idle);
+}
+
+// A refused command is never sent, and the ramp home never starts from it. Twin controllers get
+// the same feedback: B's envelope is wide open, A's limit (velocity, acceleration, then stroke) is
+// below what the run commands. Until A trips both send the same commands; at A's trip, B's
+// command of that tick is the one A refused. A sends the ramp's first step from its last command
+// instead, inside its envelope.
+TEST(ControllerStates, ARefusedCommandIsNeverSentNorTheStartOfTheRamp) {
+  struct Tight {
+    TripReason reason;
+    void (*tighten)(CommandEnvelopeConfig&);
+  };
+  const Tight cases[] = {
+      {TripReason::velocity_limit, [](CommandEnvelopeConfig& e) { e.velocity_mps = 0.004; }},
+      {TripReason::acceleration_limit, [](CommandEnvelopeConfig& e) { e.acceleration_mps2 = 0.04; }},
+      {TripReason::stroke_limit, [](CommandEnvelopeConfig& e) { e.stroke_m = 0.0004; }},
+  };
+  for (const Tight& t : cases) {
+    Fixture a, b;
+    t.tighten(a.cfg.envelope);
+    b.cfg.envelope = {1.0, 1e9, 1e9};
+    a.arm_and_start();
+    b.arm_and_start();
+    double sent1 = 0.0, sent2 = 0.0;  // A's last two commands
+    bool tripped = false;
+    for (int k = 0; k < 20000 && !tripped; ++k) {
+      const double ag = std::sin(2 * M_PI * 2.0 * b.ctl.time_s());
+      const TickInput<1> in = b.plant.feedback(ag);
+      const double ca = a.ctl.tick(in).command_m(0), cb = b.ctl.tick(in).command_m(0);
+      b.plant.apply(cb, ag);
+      if (a.ctl.state() != State::tripped) {
+        CHECK_TRUE(ca == cb);
+      } else {
+        tripped = true;
+        expect_trip(a, t.reason);
+        LONGS_EQUAL(0, a.ctl.trip_actuator());
+        // B's command broke A's limit against what A had sent ...
+        const CommandEnvelopeConfig& e = a.cfg.envelope;
+        CHECK_TRUE(std::abs(cb) > e.stroke_m || std::abs(cb - sent1) > e.velocity_mps * kDt ||
+                   std::abs(cb - 2 * sent1 + sent2) > e.acceleration_mps2 * kDt * kDt);
+        // ... A did not send it: its first ramp step continues from its last command.
+        CHECK_TRUE(ca != cb);
+        CHECK_TRUE(std::abs(ca - sent1) <= e.velocity_mps * kDt * (1 + 1e-9));
+        CHECK_TRUE(std::abs(ca - 2 * sent1 + sent2) <= e.acceleration_mps2 * kDt * kDt * (1 + 1e-6));
+        DOUBLES_EQUAL(ca, a.ctl.envelope().last_sent()(0), 0.0);
+        expect_smooth_ramp(a, sent1, ca);
+      }
+      sent2 = sent1;
+      sent1 = ca;
+    }
+    CHECK_TRUE(tripped);
+  }
 }
 
 TEST(ControllerStates, GroundUnderrunsTripAfterTheConfiguredCount) {

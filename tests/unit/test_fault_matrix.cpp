@@ -290,7 +290,6 @@ TEST(FaultMatrix, StuckValuesTripFrozenSensor) {
   const auto& c = l.ctl->controller();
   CHECK_TRUE(c.state() == control::State::tripped);
   STRCMP_EQUAL("frozen_sensor", control::to_string(c.trip_reason()));
-  printf("\nstuck trip at %.5f\n", c.trip_time_s());
   CHECK_TRUE(c.trip_time_s() >= 0.5 + 0.1 && c.trip_time_s() < 0.5 + 0.3);
   test::check_every_frame_accounted(l);
 }
