@@ -25,7 +25,7 @@ inline control::ControllerConfig bench_config() {
   control::ControllerConfig cfg;
   cfg.interlock = false;
   cfg.compensation = control::CompensationMode::adaptive;
-  cfg.envelope.stroke_m = 10.0;
+  cfg.envelope = {10.0, 1e9, 1e9};  // checked every tick all the same
   cfg.force_limit_N = 1e12;
   return cfg;
 }

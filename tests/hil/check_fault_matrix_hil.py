@@ -24,7 +24,36 @@ EXPECTED = {
     "nan_force": ("TRIPPED", "node_fault"),
     "range_force": ("TRIPPED", "force_limit"),
     "bus_off": ("TRIPPED", "bus_off"),
+    "stuck": ("TRIPPED", "frozen_sensor"),
+    "velocity": ("TRIPPED", "velocity_limit"),
+    "chatter": ("TRIPPED", "instability"),
 }
+# The controller's command envelope at its defaults (firmware command_envelope.hpp), the
+# velocity case's own limit, the tick, and the no-delay peak of the floor the command drives
+# (paper mode, El Centro 0.5 g: rths-sim emulate examples/paper_2dof.toml --mode paper --delay-s 0
+# --dt 0.00048828125 ...: 0.02838 m).
+VELOCITY_MPS = {"velocity": 0.3}
+DEFAULT_VELOCITY_MPS, ACCELERATION_MPS2, STROKE_M, DT = 1.0, 200.0, 0.1, 1.0 / 2048
+NO_DELAY_PEAK_M = 0.02838
+
+
+def commands(path):
+    """The command column of rths-controller's --history."""
+    with open(path) as f:
+        next(f)
+        return [float(line.split(",")[2]) for line in f if line.strip()]
+
+
+def check_envelope(check, case, out):
+    """Every command sent stayed within the stroke, the velocity and the acceleration limit."""
+    c = commands(f"{out}/{case}.history.csv")
+    v = VELOCITY_MPS.get(case, DEFAULT_VELOCITY_MPS)
+    worst_v = max(abs(c[i] - c[i - 1]) for i in range(1, len(c))) / DT
+    worst_a = max(abs(c[i] - 2 * c[i - 1] + c[i - 2]) for i in range(2, len(c))) / DT**2
+    check(max(map(abs, c)) <= STROKE_M and worst_v <= v * (1 + 1e-6) + 1e-6 and worst_a <= ACCELERATION_MPS2 * (1 + 1e-6) + 1e-2,
+          f"{len(c)} commands inside the envelope: |c| <= {max(map(abs, c)):.4g} m, rate <= {worst_v:.4g} m/s (limit {v}), "
+          f"acceleration <= {worst_a:.4g} m/s^2 (limit {ACCELERATION_MPS2})")
+    return c
 DROP_RATES = {"drop1": 0.01, "drop5": 0.05, "drop20": 0.20}
 
 
@@ -97,6 +126,17 @@ def main():
                   f"one bus-off event, {fb['bus_off_ticks']} ticks bus-off")
             check(act["can"]["bus_off_events"] == 1 and act["node_state"] == 3,
                   "the node saw the bus-off too, kept running, and holds after the TRIPPED commands")
+        elif case == "stuck":
+            t = ctl.get("trip_time_s") or 0.0
+            check(1.1 <= t < 1.5, f"tripped {t:.3f} s into the run: the sensor froze at 1.0 s, the monitor's window is 0.1 s")
+            check_envelope(check, case, a.out)
+        elif case == "velocity":
+            check_envelope(check, case, a.out)
+        elif case == "chatter":
+            t = ctl.get("trip_time_s") or 0.0
+            c = check_envelope(check, case, a.out)
+            check(t < 0.5 and max(map(abs, c)) <= 1.5 * NO_DELAY_PEAK_M,
+                  f"over-compensation (poly:3 for 8 ms) tripped at {t:.4f} s, |command| <= 1.5 x the no-delay peak")
 
         # The logs: every frame one program sent, the other received (but for one in flight at the end).
         # The controller starts sending (IDLE commands) while the node may still be opening its

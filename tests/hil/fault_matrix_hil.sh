@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The fault matrix of docs/safety.md over a real bus: rths-controller and rths-actuator over vcan0
 # inside the qemu VM, one run per fault, all in one boot. The paper's 2-DOF model at 1/2048 s,
-# El Centro 0.5 g, 2 ms delay, 2.5 s runs, interlock off (the faults, not tau_cr, are under test).
+# El Centro 0.5 g, 2 ms delay, 2.5 s runs, interlock off (the faults, not tau_cr, are under test);
+# the protections of the controller's own (command envelope, instability detector, frozen sensor)
+# with the settings or the compensation that provoke them.
 # tests/hil/check_fault_matrix_hil.py checks each run's reaction and that both candump logs and
 # the counters account for every frame.
 #   fault_matrix_hil.sh --bin BUILD_DIR --work DIR
@@ -12,29 +14,33 @@ set -euo pipefail
 hil_args fault_matrix_hil.sh "" "$@"
 [ ${#hil_rest[@]} -eq 0 ] || { echo "fault_matrix_hil.sh: unknown argument ${hil_rest[0]}" >&2; exit 2; }
 
-# name|rths-actuator fault options (the reactions are in check_fault_matrix_hil.py)
+# name|actuator delay [s]|rths-actuator fault options|rths-controller options (the reactions are
+# in check_fault_matrix_hil.py)
 cases=(
-  "drop1|--drop-rate 0.01"
-  "drop5|--drop-rate 0.05"
-  "drop20|--drop-rate 0.20"
-  "crc|--corrupt-rate 0.05"
-  "jump|--counter-jump-at 1.0,5"
-  "duplicate|--duplicate-rate 0.05"
-  "frozen|--counter-frozen-at 1.0"
-  "restart|--restart-at 1.0"
-  "nan_force|--force-nan-at 1.0"
-  "range_force|--force-offset 1.0,100"
-  "bus_off|"
+  "drop1|0.002|--drop-rate 0.01|"
+  "drop5|0.002|--drop-rate 0.05|"
+  "drop20|0.002|--drop-rate 0.20|"
+  "crc|0.002|--corrupt-rate 0.05|"
+  "jump|0.002|--counter-jump-at 1.0,5|"
+  "duplicate|0.002|--duplicate-rate 0.05|"
+  "frozen|0.002|--counter-frozen-at 1.0|"
+  "restart|0.002|--restart-at 1.0|"
+  "nan_force|0.002|--force-nan-at 1.0|"
+  "range_force|0.002|--force-offset 1.0,100|"
+  "bus_off|0.002||"
+  "stuck|0.002|--stuck-at 1.0|"
+  "velocity|0.002||--velocity-limit-mps 0.3"
+  "chatter|0.008||--compensation poly:3 --compensated-delay-s 0.008"
 )
 
 {
   echo 'set -e'
   echo 'cd "$TMPDIR"'
   for c in "${cases[@]}"; do
-    name="${c%%|*}" faults="${c#*|}"
+    IFS='|' read -r name delay faults controller_options <<<"$c"
     cat <<GUEST
 rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
-  --delay-s 0.002 --dt $dt ${scale[*]} $faults \
+  --delay-s $delay --dt $dt ${scale[*]} $faults \
   --log \$RTHS_HIL_OUT/$name.actuator.log --json \$RTHS_HIL_OUT/$name.actuator.json --idle-exit-s 0.3 --max-run-s 30 \
   > \$RTHS_HIL_OUT/$name.actuator.out 2>&1 &
 apid=\$!
@@ -46,8 +52,9 @@ GUEST
     cat <<GUEST
 set +e
 rths-controller \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
-  --dt $dt --duration-s 2.5 ${scale[*]} --interlock off \
-  --log \$RTHS_HIL_OUT/$name.controller.log --json \$RTHS_HIL_OUT/$name.controller.json > \$RTHS_HIL_OUT/$name.controller.out 2>&1
+  --dt $dt --duration-s 2.5 ${scale[*]} --interlock off $controller_options \
+  --log \$RTHS_HIL_OUT/$name.controller.log --json \$RTHS_HIL_OUT/$name.controller.json \
+  --history \$RTHS_HIL_OUT/$name.history.csv > \$RTHS_HIL_OUT/$name.controller.out 2>&1
 echo \$? > \$RTHS_HIL_OUT/$name.controller.rc
 wait \$apid
 echo \$? > \$RTHS_HIL_OUT/$name.actuator.rc

@@ -127,7 +127,7 @@ int first_trip(InstabilityDetector<1>& d, const std::vector<double>& e) {
 
 TEST(InstabilityDetector, NyquistGrowthTripsOnTheSecondGrowingTickAboveTheFloor) {
   InstabilityDetector<1> d;
-  d.configure({});  // floor 10 um, growth 2, 2 ticks
+  d.configure({});  // floor 10 um, growth 1 (not decaying), 2 ticks
   // A smooth correction (what compensation adds to a smooth target): never, however large.
   std::vector<double> smooth;
   for (int k = 0; k < 4096; ++k) smooth.push_back(0.01 * std::sin(2 * M_PI * 5.0 * k * kDt));
@@ -143,11 +143,25 @@ TEST(InstabilityDetector, NyquistGrowthTripsOnTheSecondGrowingTickAboveTheFloor)
   const double h_before = std::abs(chatter[k - 1] - 2 * chatter[k - 2] + chatter[k - 3]);
   CHECK_TRUE(h_before < 1e-5);  // no later than needed
   LONGS_EQUAL(0, d.actuator());
-  // A kick that rings down (alternating, shrinking): never, even far above the floor.
+  // A kick that rings down from 2 um (the second difference's own transient peaks at 5.8 um):
+  // never. The same kick from 1 mm trips: an alternation at the floor that has not died down
+  // over two ticks is what the detector is for (the loop's high-frequency mode rings).
   std::vector<double> ring;
-  for (int k2 = 0; k2 < 40; ++k2) ring.push_back(k2 < 5 ? 0.0 : 1e-3 * std::pow(-0.7, k2 - 5));
+  for (int k2 = 0; k2 < 40; ++k2) ring.push_back(k2 < 5 ? 0.0 : 2e-6 * std::pow(-0.7, k2 - 5));
   LONGS_EQUAL(-1, first_trip(d, ring));
-  // Growth below the factor (1.5x per tick) does not count.
+  for (double& x : ring) x *= 500.0;
+  LONGS_EQUAL(7, first_trip(d, ring));
+  // A steady ringing counts, but trips only at the floor: 2 um of e (h = 8 um) never, 3 um (h =
+  // 12 um) on the first tick with two counting ticks behind it.
+  std::vector<double> steady;
+  for (int k2 = 0; k2 < 100; ++k2) steady.push_back(k2 < 3 ? 0.0 : 2e-6 * std::pow(-1.0, k2));
+  LONGS_EQUAL(-1, first_trip(d, steady));
+  for (double& x : steady) x *= 1.5;
+  LONGS_EQUAL(5, first_trip(d, steady));
+  // With a growth factor of 2, a 1.5x growth per tick does not count.
+  InstabilityDetectorConfig strict;
+  strict.growth = 2.0;
+  d.configure(strict);
   std::vector<double> slow;
   for (int k2 = 0; k2 < 40; ++k2) slow.push_back(1e-6 * std::pow(-1.5, k2));
   LONGS_EQUAL(-1, first_trip(d, slow));
@@ -156,7 +170,7 @@ TEST(InstabilityDetector, NyquistGrowthTripsOnTheSecondGrowingTickAboveTheFloor)
 TEST(InstabilityDetector, SettingsAreChecked) {
   InstabilityDetectorConfig c;
   CHECK_TRUE(check(c) == nullptr);
-  c.growth = 1.0;
+  c.growth = 0.9;
   STRCMP_CONTAINS("growth", check(c));
   c = {};
   c.confirm_ticks = 0;

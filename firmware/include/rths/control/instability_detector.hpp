@@ -9,13 +9,17 @@
 // Per actuator and tick, e_k = command_k - target_k and its second difference
 //   h_k = e_k - 2 e_{k-1} + e_{k-2}
 // (gain 4 at the Nyquist rate, (omega dt)^2 at low frequency: the smooth correction of a stable
-// loop barely shows). A tick is growing when h changes sign and |h_k| >= growth |h_{k-1}|; the
-// detector trips after confirm_ticks consecutive growing ticks with |h_k| >= floor_m.
+// loop barely shows). A tick counts when h changes sign and |h_k| >= growth |h_{k-1}| (growth 1:
+// an alternation that does not die down); the detector trips after confirm_ticks consecutive
+// counting ticks with |h_k| >= floor_m. Not decaying is enough: over the bus the quantised
+// feedback keeps an over-compensated loop ringing at a steady 5-20 um until one command breaks
+// the acceleration limit (hil.fault_matrix, case chatter), without clean tick-to-tick growth.
 // Without compensation e is zero and the detector rests (the instability of an uncompensated
 // loop is the slow one at omega_cr, which the delay interlock watches).
 // Defaults, measured on the paper model at dt = 1/2048 s (docs/safety.md): in stable runs (every
 // compensation mode, swept sine and El Centro, delays up to tau_cr - 1 ms) no two consecutive
-// growing ticks ever reached 2.7 um; the chatter of an over-compensated loop grows 4-60x per tick.
+// counting ticks ever reached 2.7 um; the floor sits between that and the envelope's acceleration
+// limit in the same units (a_max dt^2 = 48 um at 200 m/s^2), which the chatter reaches next.
 // Cost: O(R) per tick; no heap.
 
 #include <Eigen/Core>
@@ -25,14 +29,14 @@ namespace rths::control {
 
 struct InstabilityDetectorConfig {
   double floor_m = 1e-5;  // |h| at which consecutive growth trips
-  double growth = 2.0;    // per-tick growth factor of |h| that counts
+  double growth = 1.0;    // per-tick growth factor of |h| that counts (1: not decaying)
   int confirm_ticks = 2;  // consecutive growing ticks
 };
 
 // Empty when usable, else the setting that is wrong.
 inline const char* check(const InstabilityDetectorConfig& c) {
   if (!(c.floor_m > 0.0)) return "instability.floor_m must be > 0";
-  if (!(c.growth > 1.0)) return "instability.growth must be > 1";
+  if (!(c.growth >= 1.0)) return "instability.growth must be >= 1";
   if (c.confirm_ticks < 1) return "instability.confirm_ticks must be >= 1";
   return nullptr;
 }
