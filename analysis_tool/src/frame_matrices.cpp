@@ -14,7 +14,7 @@ FrameMatrices assemble_frame(const std::vector<model::Story>& stories) {
   f.K2 = Eigen::MatrixXd::Zero(n, n);
 
   auto numerical_floor = [&](int floor) {  // floor 0 is the ground: neither side
-    return floor >= 1 && stories[static_cast<std::size_t>(floor - 1)].floor ==
+    return floor >= 1 && stories[static_cast<std::size_t>(floor - 1)].mass_from ==
                              model::Substructure::numerical;
   };
 
@@ -29,7 +29,7 @@ FrameMatrices assemble_frame(const std::vector<model::Story>& stories) {
     if (i > 0) e(i - 1) = -1.0;
     f.K += s.stiffness_N_per_m * e * e.transpose();
     f.C += s.damping_Ns_per_m * e * e.transpose();
-    if (s.story != model::Substructure::physical) continue;
+    if (s.force_from != model::Substructure::physical) continue;
 
     Eigen::VectorXd se = Eigen::VectorXd::Zero(n);  // S e: the numerical floors it acts on
     if (numerical_floor(i + 1)) se(i) = e(i);

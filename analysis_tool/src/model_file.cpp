@@ -115,12 +115,12 @@ bool positive_finite(double v) { return std::isfinite(v) && v > 0.0; }
 
 // Story i (from 1) spans floor i-1 and floor i. The delay of the physical substructure enters
 // the frame only where a physical story acts on a floor the controller integrates; floor j >= 1
-// belongs to stories[j-1].floor and the ground (floor 0) to neither side.
+// belongs to stories[j-1].mass_from and the ground (floor 0) to neither side.
 bool delay_enters(const std::vector<Story>& stories) {
   for (std::size_t i = 0; i < stories.size(); ++i) {
-    if (stories[i].story != Substructure::physical) continue;
-    const bool lower_numerical = i > 0 && stories[i - 1].floor == Substructure::numerical;
-    const bool upper_numerical = stories[i].floor == Substructure::numerical;
+    if (stories[i].force_from != Substructure::physical) continue;
+    const bool lower_numerical = i > 0 && stories[i - 1].mass_from == Substructure::numerical;
+    const bool upper_numerical = stories[i].mass_from == Substructure::numerical;
     if (lower_numerical || upper_numerical) return true;
   }
   return false;
@@ -340,11 +340,11 @@ class ModelReader {
       s.damping_Ns_per_m = positive_number(*t.get("damping_Ns_per_m"), prefix + "damping_Ns_per_m");
     }
 
-    s.story =
+    s.force_from =
         substructure_value(required(t, "substructure", prefix, "\"numerical\" or \"physical\""),
                            prefix + "substructure");
-    s.floor = s.story;
-    if (const toml::node* n = t.get("floor")) s.floor = substructure_value(*n, prefix + "floor");
+    s.mass_from = s.force_from;
+    if (const toml::node* n = t.get("floor")) s.mass_from = substructure_value(*n, prefix + "floor");
 
     // The reverse derivations (reported by model_to_json, used by the analyses) can still
     // overflow or underflow when the given values are extreme in opposite directions.
@@ -370,7 +370,7 @@ class ModelReader {
   void check_frame(const std::vector<Story>& stories,
                    const std::vector<const toml::table*>& tables) const {
     const auto has = [&stories](Substructure which) {
-      return std::ranges::any_of(stories, [which](const Story& s) { return s.story == which; });
+      return std::ranges::any_of(stories, [which](const Story& s) { return s.force_from == which; });
     };
     if (!has(Substructure::physical))
       fail(tables.front()->source(),
@@ -381,7 +381,7 @@ class ModelReader {
 
     if (!delay_enters(stories)) {
       const auto physical = std::ranges::find_if(
-          stories, [](const Story& s) { return s.story == Substructure::physical; });
+          stories, [](const Story& s) { return s.force_from == Substructure::physical; });
       const auto index = static_cast<std::size_t>(physical - stories.begin());
       const std::string label = "story[" + std::to_string(index + 1) + "]";
       fail(tables[index]->source(),
@@ -479,8 +479,8 @@ nlohmann::json model_to_json(const FrameModel& model) {
         {"mass_kg", s.mass_kg},
         {"stiffness_N_per_m", s.stiffness_N_per_m},
         {"damping_Ns_per_m", s.damping_Ns_per_m},
-        {"substructure", to_string(s.story)},
-        {"floor", to_string(s.floor)},
+        {"substructure", to_string(s.force_from)},
+        {"floor", to_string(s.mass_from)},
         {"frequency_hz", natural_frequency_hz(s)},
         {"damping_ratio", damping_ratio(s)},
     });

@@ -53,7 +53,7 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
   // Floor j (1-based, 0 = ground) among the numerical floors, or -1 (build_substructure).
   std::vector<int> index(static_cast<std::size_t>(count) + 1, -1);
   int n = 0;
-  for (int j = 1; j <= count; ++j) index[static_cast<std::size_t>(j)] = st(j - 1).floor == Substructure::numerical ? n++ : -1;
+  for (int j = 1; j <= count; ++j) index[static_cast<std::size_t>(j)] = st(j - 1).mass_from == Substructure::numerical ? n++ : -1;
   auto idx = [&](int j) { return index[static_cast<std::size_t>(j)]; };
 
   Frame fr;
@@ -73,7 +73,7 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
         m(bottom, top) -= value;
       }
     };
-    if (s.story == Substructure::numerical) {
+    if (s.force_from == Substructure::numerical) {
       if ((i > 0 && bottom < 0) || top < 0)
         bad("stories: numerical story " + std::to_string(i + 1) + " joins a physical floor (the firmware cannot run it)");
       add(stiffness, s.stiffness_N_per_m);
@@ -125,7 +125,7 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
   Physical& ph = fr.phys;
   std::vector<int> physical;  // 1-based floors
   for (int j = 1; j <= count; ++j)
-    if (st(j - 1).floor == Substructure::physical) physical.push_back(j);
+    if (st(j - 1).mass_from == Substructure::physical) physical.push_back(j);
   const int np = static_cast<int>(physical.size());
   ph.np = np;
   ph.r = r;
@@ -133,14 +133,14 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
   for (int p = 0; p < np; ++p) Px(physical[static_cast<std::size_t>(p)], p) = 1.0;
   std::vector<int> interface_story;
   for (int i = 0; i < count; ++i) {
-    const bool bottom_num = i > 0 && st(i - 1).floor == Substructure::numerical;
-    const bool top_num = st(i).floor == Substructure::numerical;
-    if (st(i).story == Substructure::physical && (bottom_num || top_num)) interface_story.push_back(i);
+    const bool bottom_num = i > 0 && st(i - 1).mass_from == Substructure::numerical;
+    const bool top_num = st(i).mass_from == Substructure::numerical;
+    if (st(i).force_from == Substructure::physical && (bottom_num || top_num)) interface_story.push_back(i);
   }
   if (static_cast<int>(interface_story.size()) != r) bad("stories: inconsistent interface stories");
   for (int j = 0; j < r; ++j) {
     const int i = interface_story[static_cast<std::size_t>(j)];
-    const bool top_num = st(i).floor == Substructure::numerical;
+    const bool top_num = st(i).mass_from == Substructure::numerical;
     const int floor = top_num ? i + 1 : i;
     Pu.row(floor).setZero();  // the last interface on a floor sets it (as Specimen::assemble)
     Pu(floor, j) = 1.0;

@@ -22,8 +22,8 @@ crypto::Sha256Digest model_hash(const Story* stories, std::size_t count) {
     update_double(hasher, s.mass_kg);
     update_double(hasher, s.stiffness_N_per_m);
     update_double(hasher, s.damping_Ns_per_m);
-    update_le(hasher, static_cast<std::uint8_t>(s.story));
-    update_le(hasher, static_cast<std::uint8_t>(s.floor));
+    update_le(hasher, static_cast<std::uint8_t>(s.force_from));
+    update_le(hasher, static_cast<std::uint8_t>(s.mass_from));
   }
   return hasher.finish();
 }

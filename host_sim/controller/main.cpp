@@ -424,7 +424,7 @@ int run(int argc, char** argv) {
     s.limit_path = limit_path;
   }
   int n = 0;
-  for (const auto& st : s.model.stories) n += st.floor == model::Substructure::numerical;
+  for (const auto& st : s.model.stories) n += st.mass_from == model::Substructure::numerical;
   switch (n) {
     case 1: return run_node<1>(s);
     case 2: return run_node<2>(s);

@@ -46,7 +46,7 @@ Histories run_once(const EmulationRequest& req, double delay_s, double dt, doubl
     Eigen::VectorXd x(static_cast<Eigen::Index>(st.size()));
     int in = 0, ip = 0;
     for (std::size_t j = 0; j < st.size(); ++j)
-      x(static_cast<Eigen::Index>(j)) = st[j].floor == model::Substructure::numerical ? h.rig.numerical_m[k](in++)
+      x(static_cast<Eigen::Index>(j)) = st[j].mass_from == model::Substructure::numerical ? h.rig.numerical_m[k](in++)
                                                                                         : h.rig.physical_m[k](ip++);
     h.floors.push_back(x);
     if (x.cwiseAbs().maxCoeff() > limit_m) h.diverged = true;

@@ -8,9 +8,9 @@ RigRun run_rig_mode(const std::vector<model::Story>& stories, const RigOptions& 
   using model::Substructure;
   int n = 0, r = 0;
   for (std::size_t i = 0; i < stories.size(); ++i) {
-    if (stories[i].floor == Substructure::numerical) ++n;
-    const bool below = i > 0 && stories[i - 1].floor == Substructure::numerical;
-    if (stories[i].story == Substructure::physical && (below || stories[i].floor == Substructure::numerical)) ++r;
+    if (stories[i].mass_from == Substructure::numerical) ++n;
+    const bool below = i > 0 && stories[i - 1].mass_from == Substructure::numerical;
+    if (stories[i].force_from == Substructure::physical && (below || stories[i].mass_from == Substructure::numerical)) ++r;
   }
   switch (opt.scalar) {
     case ControllerScalar::float32: return rig_loop::run_sized<float>(n, r, stories, opt);

@@ -7,12 +7,12 @@ using model::Substructure;
 Specimen::Specimen(const std::vector<model::Story>& s) : stories_(s) {
   const int n = static_cast<int>(s.size());
   for (int j = 1; j <= n; ++j)
-    if (s[static_cast<std::size_t>(j - 1)].floor == Substructure::physical) physical_.push_back(j);
+    if (s[static_cast<std::size_t>(j - 1)].mass_from == Substructure::physical) physical_.push_back(j);
   for (int i = 0; i < n; ++i) {
     const model::Story& st = s[static_cast<std::size_t>(i)];
-    const bool bottom_num = i > 0 && s[static_cast<std::size_t>(i - 1)].floor == Substructure::numerical;
-    const bool top_num = st.floor == Substructure::numerical;
-    if (st.story == Substructure::physical && (bottom_num || top_num)) interface_.push_back({i, bottom_num, top_num});
+    const bool bottom_num = i > 0 && s[static_cast<std::size_t>(i - 1)].mass_from == Substructure::numerical;
+    const bool top_num = st.mass_from == Substructure::numerical;
+    if (st.force_from == Substructure::physical && (bottom_num || top_num)) interface_.push_back({i, bottom_num, top_num});
   }
   reset();
 }

@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     RTHS_FUZZ_CHECK(std::isfinite(s.mass_kg) && s.mass_kg > 0.0);
     RTHS_FUZZ_CHECK(std::isfinite(s.stiffness_N_per_m) && s.stiffness_N_per_m > 0.0);
     RTHS_FUZZ_CHECK(std::isfinite(s.damping_Ns_per_m) && s.damping_Ns_per_m > 0.0);
-    (s.story == rths::model::Substructure::numerical ? numerical : physical) = true;
+    (s.force_from == rths::model::Substructure::numerical ? numerical : physical) = true;
   }
   RTHS_FUZZ_CHECK(numerical && physical);
   (void)rths::model::model_hash(model.stories.data(), model.stories.size());

@@ -150,7 +150,7 @@ TEST(SubstructureFromModel, PaperModelHasOneFloorAndOneActuator) {
 TEST(SubstructureFromModel, TestedColumnCommandsTheDrift) {
   auto st = paper_2dof();
   st.push_back(st[0]);  // 3 stories: N P N with story 2 a column between numerical floors
-  st[1].floor = rths::model::Substructure::numerical;
+  st[1].mass_from = rths::model::Substructure::numerical;
   SubstructureParams<3, 1> p;
   CHECK_TRUE((build_substructure<3, 1>(st.data(), st.size(), 0.001, 4.0, p)) == BuildResult::ok);
   DOUBLES_EQUAL(-1.0, p.command_rows(0, 0), 0.0);

@@ -189,8 +189,8 @@ std::vector<rths::model::Story> stories(std::initializer_list<int> physical, int
     const double m = 1000.0 * (1.0 + 0.1 * i), k = m * std::pow(2 * M_PI * (4.0 + 0.5 * i), 2.0);
     s.push_back({m, k, 2 * 0.03 * std::sqrt(k * m), rths::model::Substructure::numerical, rths::model::Substructure::numerical});
   }
-  for (int p : physical) s[static_cast<std::size_t>(p)].story = s[static_cast<std::size_t>(p)].floor = rths::model::Substructure::physical;
-  for (int fl : numerical_floors) s[static_cast<std::size_t>(fl)].floor = rths::model::Substructure::numerical;
+  for (int p : physical) s[static_cast<std::size_t>(p)].force_from = s[static_cast<std::size_t>(p)].mass_from = rths::model::Substructure::physical;
+  for (int fl : numerical_floors) s[static_cast<std::size_t>(fl)].mass_from = rths::model::Substructure::numerical;
   return s;
 }
 

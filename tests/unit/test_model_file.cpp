@@ -102,10 +102,10 @@ TEST(ModelFile, PaperTwoDofDerivesStiffnessAndDamping) {
     CHECK_RELATIVE(k, s.stiffness_N_per_m);
     CHECK_RELATIVE(c, s.damping_Ns_per_m);
   }
-  CHECK(m.stories[0].story == Substructure::numerical);
-  CHECK(m.stories[0].floor == Substructure::numerical);
-  CHECK(m.stories[1].story == Substructure::physical);
-  CHECK(m.stories[1].floor == Substructure::physical);  // default: floor = substructure
+  CHECK(m.stories[0].force_from == Substructure::numerical);
+  CHECK(m.stories[0].mass_from == Substructure::numerical);
+  CHECK(m.stories[1].force_from == Substructure::physical);
+  CHECK(m.stories[1].mass_from == Substructure::physical);  // default: floor = substructure
 }
 
 TEST(ModelFile, JsonReportsTheModelWithDerivedValues) {
@@ -158,10 +158,10 @@ TEST(ModelFile, FloorOverrideForTestedColumn) {
                                                  {9, "floor = \"numerical\""},
                                                  {14, "substructure = \"numerical\""}}),
                                    "column.toml");
-  CHECK(m.stories[0].story == Substructure::physical);
-  CHECK(m.stories[0].floor == Substructure::numerical);
-  CHECK(m.stories[1].story == Substructure::numerical);
-  CHECK(m.stories[1].floor == Substructure::numerical);
+  CHECK(m.stories[0].force_from == Substructure::physical);
+  CHECK(m.stories[0].mass_from == Substructure::numerical);
+  CHECK(m.stories[1].force_from == Substructure::numerical);
+  CHECK(m.stories[1].mass_from == Substructure::numerical);
   STRCMP_EQUAL("numerical",
                model_to_json(m).at("stories").at(0).at("floor").get<std::string>().c_str());
 }
@@ -172,7 +172,7 @@ TEST(ModelFile, ExampleFilesLoad) {
   DOUBLES_EQUAL(10.0 / 2048.0, paper.integration.dt_s, 0.0);
   LONGS_EQUAL(2, paper.stories.size());
   CHECK_RELATIVE(100.0 * pi * pi, paper.stories[1].stiffness_N_per_m);
-  CHECK(paper.stories[1].story == Substructure::physical);
+  CHECK(paper.stories[1].force_from == Substructure::physical);
 
   const FrameModel experiment = load_model_file(rths::test::source_path("examples/experiment_frame.toml"));
   DOUBLES_EQUAL(1.0 / 2048.0, experiment.integration.dt_s, 0.0);
@@ -184,8 +184,8 @@ TEST(ModelFile, ExampleFilesLoad) {
     // c = 2 zeta sqrt(k m) = 2 zeta m omega
     CHECK_RELATIVE(2.0 * 0.044 * 5.28 * omega, s.damping_Ns_per_m);
   }
-  CHECK(experiment.stories[0].story == Substructure::numerical);
-  CHECK(experiment.stories[1].story == Substructure::physical);
+  CHECK(experiment.stories[0].force_from == Substructure::numerical);
+  CHECK(experiment.stories[1].force_from == Substructure::physical);
 }
 
 // ---- errors: one test per class --------------------------------------------------------------

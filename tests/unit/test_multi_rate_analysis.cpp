@@ -177,8 +177,8 @@ std::vector<model::Story> frame(std::initializer_list<int> physical, int n, std:
     const double m = 1000.0 * (1.0 + 0.1 * i), k = m * std::pow(2 * M_PI * (4.0 + 0.5 * i), 2.0);
     s.push_back({m, k, 2 * 0.03 * std::sqrt(k * m), model::Substructure::numerical, model::Substructure::numerical});
   }
-  for (int p : physical) s[static_cast<std::size_t>(p)].story = s[static_cast<std::size_t>(p)].floor = model::Substructure::physical;
-  for (int fl : numerical_floors) s[static_cast<std::size_t>(fl)].floor = model::Substructure::numerical;
+  for (int p : physical) s[static_cast<std::size_t>(p)].force_from = s[static_cast<std::size_t>(p)].mass_from = model::Substructure::physical;
+  for (int fl : numerical_floors) s[static_cast<std::size_t>(fl)].mass_from = model::Substructure::numerical;
   return s;
 }
 

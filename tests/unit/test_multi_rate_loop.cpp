@@ -190,7 +190,7 @@ template <typename Scalar>
 std::size_t allocations_of_a_tall_frame() {
   using model::Substructure;
   std::vector<model::Story> s(13, model::Story{1000.0, 4e7, 2e4, Substructure::numerical, Substructure::numerical});
-  s.back().story = s.back().floor = Substructure::physical;
+  s.back().force_from = s.back().mass_from = Substructure::physical;
   auto* ctl = new control::Controller<12, 1, Scalar>;
   const bool ok = ctl->configure(s.data(), s.size(), kTick, 4.0, open_loop_config(8, 2, 6)) == ConfigureStatus::ok &&
                   ctl->arm(nullptr) == control::ArmStatus::ok;

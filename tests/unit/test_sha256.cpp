@@ -209,12 +209,12 @@ TEST(ModelHash, EveryFieldOfEveryStoryMatters) {
     CHECK_FALSE(hash_of(m) == reference);
 
     m = reference_model();
-    m[i].story = m[i].story == Substructure::physical ? Substructure::numerical
+    m[i].force_from = m[i].force_from == Substructure::physical ? Substructure::numerical
                                                       : Substructure::physical;
     CHECK_FALSE(hash_of(m) == reference);
 
     m = reference_model();
-    m[i].floor = m[i].floor == Substructure::physical ? Substructure::numerical
+    m[i].mass_from = m[i].mass_from == Substructure::physical ? Substructure::numerical
                                                       : Substructure::physical;
     CHECK_FALSE(hash_of(m) == reference);
   }

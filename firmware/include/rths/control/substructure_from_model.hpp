@@ -43,12 +43,12 @@ BuildResult build_substructure(const model::Story* stories, std::size_t count, d
   int n = 0;
   index[0] = -1;  // ground
   for (std::size_t j = 1; j <= count; ++j)
-    index[j] = stories[j - 1].floor == Substructure::numerical ? n++ : -1;
+    index[j] = stories[j - 1].mass_from == Substructure::numerical ? n++ : -1;
   if (n != N) return BuildResult::wrong_numerical_count;
 
   int r = 0;
   for (std::size_t i = 0; i < count; ++i)
-    if (stories[i].story == Substructure::physical && (index[i] >= 0 || index[i + 1] >= 0)) ++r;
+    if (stories[i].force_from == Substructure::physical && (index[i] >= 0 || index[i + 1] >= 0)) ++r;
   if (r != R) return BuildResult::wrong_interface_count;
 
   SubstructureParams<N, R> p;
@@ -68,7 +68,7 @@ BuildResult build_substructure(const model::Story* stories, std::size_t count, d
         m(bottom, top) -= value;
       }
     };
-    if (s.story == Substructure::numerical) {
+    if (s.force_from == Substructure::numerical) {
       if ((i > 0 && bottom < 0) || top < 0) return BuildResult::numerical_on_physical;
       add(p.stiffness, s.stiffness_N_per_m);
       add(p.damping, s.damping_Ns_per_m);

@@ -22,8 +22,10 @@ struct Story {
   double mass_kg = 0.0;            // mass of the floor this story carries
   double stiffness_N_per_m = 0.0;  // story (inter-storey) stiffness
   double damping_Ns_per_m = 0.0;   // story (inter-storey) viscous damper
-  Substructure story = Substructure::numerical;  // who provides the story's restoring force
-  Substructure floor = Substructure::numerical;  // who carries the floor mass (default: = story)
+  // Who provides the story's restoring force (the model file's `substructure`), and who carries
+  // the floor mass (`floor`; default: the same).
+  Substructure force_from = Substructure::numerical;
+  Substructure mass_from = Substructure::numerical;
 };
 
 // Gui-lambda explicit integration; lambda = 4 is the CR (Chen-Ricles) method.
