@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "controller_refusal.hpp"
 #include "rig_emulator.hpp"
 #include "rths/fixed/q_format_eigen.hpp"
 #include "servo_actuator.hpp"
@@ -25,16 +26,12 @@ RigRun run(const std::vector<model::Story>& stories, const RigOptions& opt) {
   auto ctl = std::make_unique<control::Controller<N, R, Scalar>>();
   const auto cs = ctl->configure(stories.data(), stories.size(), opt.dt_s, opt.lambda, opt.controller);
   if (cs != control::ConfigureStatus::ok) {
-    out.error = std::string("controller configuration failed: ") +
-                (cs == control::ConfigureStatus::bad_model ? control::describe(ctl->build_result())
-                 : cs == control::ConfigureStatus::bad_substructure ? control::describe(ctl->configure_result())
-                                                                     : "bad controller settings");
+    out.error = describe_configure_failure(*ctl, cs);
     return out;
   }
   const control::ArmStatus as = ctl->arm(opt.limit);
   if (as != control::ArmStatus::ok) {
-    out.error = std::string("refused to arm: ") + control::describe(as) +
-                (as == control::ArmStatus::artifact_rejected ? std::string(": ") + limit::describe(ctl->last_arm_check()) : "");
+    out.error = describe_arm_failure(*ctl, as);
     return out;
   }
   ctl->start();

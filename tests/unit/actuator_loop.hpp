@@ -1,27 +1,21 @@
 #pragma once
-// The closed loop of the vcan HIL test, in process and in simulated time: ControllerNode (the
-// paper's numerical lower storey) and sim::ActuatorNode (the physical upper storey on a servo
-// actuator) over a LoopbackCan. Used by the ActuatorNode and FaultMatrix groups.
-//
-// Time line of one tick k (t_k = k dt): the controller ticks (reads the feedback that has arrived,
-// sends the command), then the node handles that command `latency_s` (+ jitter) later and answers
-// at once. A node that is late past t_{k+1} answers after the controller's next tick (jitter).
+// Helpers of the ActuatorNode and FaultMatrix groups: the closed loop of the vcan HIL test in
+// process and in simulated time, which is host_sim's bus loop (bus_loop.hpp: ControllerNode,
+// the paper's numerical lower storey, and sim::ActuatorNode, the physical upper storey on a
+// servo actuator, over a LoopbackCan), set up as the HIL test runs it: the paper's model at
+// 2048 Hz under El Centro 0.5 g, the bench scaling, the controller's deadline one tick.
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
-#include <memory>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "paths.hpp"
 #include "actuator_node.hpp"
+#include "bus_loop.hpp"
 #include "excitation.hpp"
 #include "model_file.hpp"
 #include "rig_emulator.hpp"
-#include "rths/control/controller_node.hpp"
-#include "rths/hal/loopback_can.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -47,77 +41,54 @@ inline std::vector<model::Story> paper_stories() {
   return analysis::load_model_file(rths::test::source_path("examples/paper_2dof.toml")).stories;
 }
 
-// What the harness itself does to the loop (the node's own faults are in ActuatorNodeConfig).
-struct LoopFaults {
-  double latency_s = 20e-6;      // bus latency, command to node
-  double jitter_s = 0.0;         // extra latency per command, uniform in [0, jitter_s]
-  std::uint32_t jitter_seed = 3;
-  double tick_duration_s = 0.3 * kLoopDt;  // what the HAL reports for each tick ...
-  double overrun_at_s = -1.0;              // ... except the tick at this time, which took
-  double overrun_duration_s = 0.0;         // this long
-  double bus_off_at_s = -1.0;    // the controller's port is bus-off from this time ...
-  double bus_off_for_s = 0.0;    // ... for this long, then recovers
+// The harness's faults as the HIL test has them: each tick reports 30 % of its period as its
+// compute time (the controller's deadline is one tick).
+struct LoopFaults : sim::BusLoopFaults {
+  LoopFaults() { tick_duration_s = 0.3 * kLoopDt; }
 };
 
 struct Loop {
-  using Bus = hal::LoopbackCan<64>;
-  std::vector<model::Story> stories = paper_stories();
-  Bus bus;
-  protocol::Config cfg = bench_scale();
+  using Bus = sim::BusLoop<1, 1>::Bus;
   sim::GroundMotion ground = el_centro_half_g();
-  std::unique_ptr<control::ControllerNode<1, 1, double>> ctl;
-  std::unique_ptr<sim::ActuatorNode> node;
-  std::vector<double> x1;       // the numerical floor, per tick
-  std::vector<double> command;  // the command sent, per tick
-  double duration_s;
-  long late_answers = 0;        // node answers that came after the controller's next tick
+  sim::BusLoop<1, 1> loop;
+  Bus& bus;
+  control::ControllerNode<1, 1, double>* ctl = nullptr;
+  sim::ActuatorNode* node = nullptr;
+  std::vector<double> x1;  // the numerical floor, per tick
+  long late_answers = 0;   // commands delivered at or after the controller's next tick
 
-  // The controller is configured as rths-controller does it: deadline = one tick.
+  // The node's settings and faults; its actuator and substeps are the loop's.
   Loop(const sim::ActuatorNodeConfig& nc, double duration, bool interlock = false, const limit::LimitArtifact* lim = nullptr)
-      : duration_s(duration) {
-    ctl = std::make_unique<control::ControllerNode<1, 1, double>>(bus.controller_side(), cfg, kLoopDt);
-    control::ControllerConfig cc;
-    cc.interlock = interlock;
-    cc.deadline_s = kLoopDt;
-    CHECK_TRUE(ctl->controller().configure(stories.data(), stories.size(), kLoopDt, 4.0, cc) == control::ConfigureStatus::ok);
-    CHECK_TRUE(ctl->controller().arm(lim) == control::ArmStatus::ok);
-    CHECK_TRUE(ctl->controller().start());
-    sim::ActuatorNodeConfig ncfg = nc;
-    ncfg.protocol = cfg;
-    CHECK_EQUAL(std::string(), sim::validate(ncfg, stories));
-    node = std::make_unique<sim::ActuatorNode>(bus.node_side(), stories, ncfg, [this](double t) { return sim::accel_at(ground, t); });
+      : loop(paper_stories(), options(nc, duration, interlock, lim)), bus(loop.bus()) {
+    CHECK_EQUAL(std::string(), loop.error());
+    ctl = &loop.controller_node();
+    node = &loop.actuator_node();
   }
 
-  // The run, then 1200 ticks (0.59 s) for the ramp home; a last controller tick reads the node's
-  // last answer.
+  // The run, then the ramp home (rig mode's record length).
   void run(const LoopFaults& f = LoopFaults{}) {
-    std::mt19937 rng(f.jitter_seed);
-    std::uniform_real_distribution<double> jitter(0.0, f.jitter_s);
-    std::deque<double> polls;  // node poll times still to come (CAN keeps the order: monotonic)
-    double last_poll = 0.0;
-    const long ticks = std::lround(duration_s / kLoopDt);
-    for (long k = 0; k <= ticks + 1200; ++k) {
-      const double t = static_cast<double>(k) * kLoopDt;
-      while (!polls.empty() && polls.front() < t) {  // answers due before this tick
-        node->poll(polls.front());
-        polls.pop_front();
-      }
-      auto& c = ctl->controller();
-      if (k == ticks) c.finish();
-      bus.controller_side().set_bus_off(f.bus_off_at_s >= 0.0 && t >= f.bus_off_at_s && t < f.bus_off_at_s + f.bus_off_for_s);
-      const bool overrun = f.overrun_at_s >= 0.0 && std::abs(t - f.overrun_at_s) < 0.5 * kLoopDt;
-      const control::TickOutput<1> out =
-          ctl->tick(sim::accel_at(ground, c.time_s()), overrun ? f.overrun_duration_s : f.tick_duration_s);
-      x1.push_back(control::as_double(c.substructure().displacement()(0)));
-      command.push_back(control::as_double(out.command_m(0)));
-      const double p = std::max(last_poll, t + f.latency_s + (f.jitter_s > 0.0 ? jitter(rng) : 0.0));
-      if (p >= t + kLoopDt) ++late_answers;
-      polls.push_back(p);
-      last_poll = p;
-    }
-    for (double p : polls) node->poll(p);
-    bus.controller_side().set_bus_off(false);
-    ctl->tick(0.0, f.tick_duration_s);
+    const sim::RigRun r = loop.run(f);
+    CHECK_EQUAL(std::string(), r.error);
+    for (const auto& v : r.numerical_m) x1.push_back(v(0));
+    late_answers = loop.late_answers();
+  }
+
+ private:
+  // The controller as rths-controller configures it: deadline = one tick.
+  sim::BusOptions options(const sim::ActuatorNodeConfig& nc, double duration, bool interlock, const limit::LimitArtifact* lim) {
+    sim::BusOptions o;
+    o.rig.dt_s = kLoopDt;
+    o.rig.lambda = 4.0;
+    o.rig.actuator = nc.actuator;
+    o.rig.substeps = nc.substeps;
+    o.rig.duration_s = duration;
+    o.rig.controller.interlock = interlock;
+    o.rig.controller.deadline_s = kLoopDt;
+    o.rig.limit = lim;
+    o.rig.ground = [this](double t) { return sim::accel_at(ground, t); };
+    o.protocol = bench_scale();
+    o.node = nc;
+    return o;
   }
 };
 
@@ -138,7 +109,8 @@ inline double rms_difference(const std::vector<double>& x1, const std::vector<do
   double se = 0.0, sr = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
     const double d = x1[k] - ref[k];
-    se += d * d, sr += ref[k] * ref[k];
+    se += d * d;
+    sr += ref[k] * ref[k];
   }
   return std::sqrt(se / sr);
 }
