@@ -13,7 +13,7 @@ struct Histories {
   std::vector<double> t, ag;
   std::vector<Eigen::VectorXd> floors;
   bool diverged = false;
-  RigRun rig;  // rig mode only
+  RigRun rig;  // rig and bus mode
 };
 
 Histories run_once(const EmulationRequest& req, double delay_s, double dt, double duration, double limit_m) {
@@ -38,7 +38,15 @@ Histories run_once(const EmulationRequest& req, double delay_s, double dt, doubl
   o.limit = req.limit ? &*req.limit : nullptr;
   o.scalar = req.scalar;
   o.ground = ground;
-  h.rig = run_rig_mode(req.model.stories, o);
+  if (req.mode == EmulationMode::bus) {
+    BusOptions b;
+    b.rig = o;
+    b.protocol.scaling = req.bus_scaling;
+    b.node.sample_lead_s = req.sample_lead_s;
+    h.rig = run_bus_mode(req.model.stories, b);
+  } else {
+    h.rig = run_rig_mode(req.model.stories, o);
+  }
   h.t = h.rig.time_s, h.ag = h.rig.ground_accel_mps2;
   // Reassemble every floor: numerical floors from the controller, physical ones from the specimen.
   const auto& st = req.model.stories;
@@ -71,7 +79,8 @@ EmulationResult emulate(const EmulationRequest& req) {
   const double limit_m = req.divergence_factor * std::max(target_peak.maxCoeff(), 1e-12);
 
   const Histories run = run_once(req, req.delay_s, dt, duration, limit_m);
-  if (req.mode == EmulationMode::rig && !run.rig.error.empty()) {
+  const bool rig = req.mode != EmulationMode::paper;  // the firmware controller ran: a RigRun
+  if (rig && !run.rig.error.empty()) {
     res.error = run.rig.error;
     return res;
   }
@@ -87,7 +96,7 @@ EmulationResult emulate(const EmulationRequest& req) {
     }
   }
   nlohmann::json& s = res.summary;
-  s["mode"] = req.mode == EmulationMode::paper ? "paper" : "rig";
+  s["mode"] = req.mode == EmulationMode::paper ? "paper" : req.mode == EmulationMode::rig ? "rig" : "bus";
   s["dt_s"] = dt;
   s["delay_s"] = req.delay_s;
   s["duration_s"] = duration;
@@ -98,11 +107,11 @@ EmulationResult emulate(const EmulationRequest& req) {
   s["peak_abs_disp_m"] = std::vector<double>(peak.data(), peak.data() + peak.size());
   s["no_delay_peak_abs_disp_m"] = std::vector<double>(target_peak.data(), target_peak.data() + target_peak.size());
   s["rms_error_vs_target"] = ref2 > 0.0 ? std::sqrt(err2 / ref2) : 0.0;
-  const bool tripped = req.mode == EmulationMode::rig && run.rig.final_state == control::State::tripped;
+  const bool tripped = rig && run.rig.final_state == control::State::tripped;
   s["tripped"] = tripped;
   s["trip_reason"] = tripped ? nlohmann::json(control::to_string(run.rig.trip_reason)) : nlohmann::json(nullptr);
   s["trip_time_s"] = tripped ? nlohmann::json(run.rig.trip_time_s) : nlohmann::json(nullptr);
-  if (req.mode == EmulationMode::rig) {
+  if (rig) {
     s["final_state"] = control::to_string(run.rig.final_state);
     s["controller_scalar"] = req.scalar == ControllerScalar::float32        ? "float"
                              : req.scalar == ControllerScalar::fixed_q31_32 ? "q31.32"
@@ -115,12 +124,16 @@ EmulationResult emulate(const EmulationRequest& req) {
       s["target_latency_ticks"] = req.controller.target_latency_ticks;
     }
   }
+  if (req.mode == EmulationMode::bus) {
+    s["force_lsb_n"] = req.bus_scaling.force_lsb_n;
+    s["displacement_lsb_m"] = req.bus_scaling.displacement_lsb_m;
+    s["sample_lead_s"] = req.sample_lead_s;
+  }
 
   std::ostringstream csv;
   csv.precision(9);
   csv << "time_s,ground_accel_mps2";
   for (std::size_t j = 1; j <= floors; ++j) csv << ",x" << j << "_m";
-  const bool rig = req.mode == EmulationMode::rig;
   const int R = rig ? run.rig.actuators : 0;
   for (int j = 1; j <= R; ++j) csv << ",target" << j << "_m,command" << j << "_m,measured" << j << "_m,force" << j << "_N";
   if (rig) csv << ",residual_delay_s";

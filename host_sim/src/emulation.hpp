@@ -1,11 +1,12 @@
 #pragma once
-// One offline emulation run as the command line asks for it: paper or rig mode, with a
+// One offline emulation run as the command line asks for it: paper, rig or bus mode, with a
 // no-delay reference run for the error figure, and the summary a lab reads first.
 
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
+#include "bus_emulator.hpp"
 #include "excitation.hpp"
 #include "model_file.hpp"
 #include "paper_emulator.hpp"
@@ -13,7 +14,9 @@
 
 namespace rths::sim {
 
-enum class EmulationMode { paper, rig };
+// paper: paper_emulator.hpp; rig: rig_emulator.hpp; bus: bus_emulator.hpp (rig mode through the
+// CAN frames: ControllerNode and the actuator node over an in-process bus).
+enum class EmulationMode { paper, rig, bus };
 
 struct EmulationRequest {
   analysis::FrameModel model;
@@ -24,7 +27,9 @@ struct EmulationRequest {
   double actuator_time_constant_s = 0.0;
   control::ControllerConfig controller{};
   std::optional<limit::LimitArtifact> limit;
-  ControllerScalar scalar = ControllerScalar::float64;
+  ControllerScalar scalar = ControllerScalar::float64;  // bus mode: float64 only
+  protocol::Scaling bus_scaling{};     // bus mode: the frames' LSBs (default: rths-controller's)
+  double sample_lead_s = 0.0;          // bus mode: the node samples this long before the next tick
   double divergence_factor = 10.0;     // diverged: |x| beyond this x the no-delay peak
 };
 

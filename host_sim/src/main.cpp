@@ -1,7 +1,9 @@
-// rths-sim: offline emulation of whole hybrid tests (no CAN).
+// rths-sim: offline emulation of whole hybrid tests (no CAN hardware; bus mode runs the protocol
+// over an in-process bus).
 //   rths-sim emulate MODEL.toml --excitation sine-sweep|FILE.csv [--scale-g G] --delay-s T
-//            [--dt S] [--mode paper|rig] [--compensation none|poly:N|adaptive] [--interlock on|off]
-//            [--limit FILE] [--margin-s M] --out DIR [--json]
+//            [--dt S] [--mode paper|rig|bus] [--compensation none|poly:N|adaptive] [--interlock on|off]
+//            [--limit FILE] [--force-lsb-n X] [--displacement-lsb-m X] [--sample-lead-s S]
+//            --out DIR [--json]
 // Exit codes: 0 ran (whatever the outcome: read the summary), 1 internal error, 2 bad input,
 // 3 output not written.
 
@@ -50,7 +52,8 @@ int run(int argc, char** argv) {
   app.require_subcommand(1);
   std::string model_path, excitation, out_dir, mode = "paper", compensation = "none", interlock = "on", limit_path,
                                           scalar = "double";
-  double scale_g = 0.0, delay = 0.0, dt = 0.0, tc = 0.0, comp_delay = -1.0;
+  double scale_g = 0.0, delay = 0.0, dt = 0.0, tc = 0.0, comp_delay = -1.0, sample_lead = 0.0;
+  protocol::Scaling scaling;  // bus mode: rths-controller's and rths-actuator's defaults
   // A stroke that lets an emulated divergence show; the rates of the firmware's envelope.
   const control::CommandEnvelopeConfig envelope_defaults;
   double stroke = 1.0, velocity = envelope_defaults.velocity_mps, acceleration = envelope_defaults.acceleration_mps2;
@@ -62,17 +65,33 @@ int run(int argc, char** argv) {
   em->add_option("--scale-g", scale_g, "Scale the record to this peak ground acceleration [g]");
   em->add_option("--delay-s", delay, "Actuator delay [s]")->required();
   em->add_option("--dt", dt, "Time step [s] (default: the model's dt_s)");
-  em->add_option("--mode", mode, "paper: whole frame + delayed force; rig: firmware controller + specimen")->capture_default_str();
-  em->add_option("--compensation", compensation, "none | poly:N (N = 0..3) | adaptive (rig mode)")->capture_default_str();
-  em->add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate (default: --delay-s)");
-  em->add_option("--interlock", interlock, "on | off: tau_cr interlock and energy indicator (rig mode)")->capture_default_str();
-  em->add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
-  em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig mode; 0: pure delay)");
-  em->add_option("--stroke-limit-m", stroke, "Stroke limit of the commands and the measured displacement [m] (rig mode)")
+  em->add_option("--mode", mode,
+                 "paper: whole frame + delayed force; rig: firmware controller + specimen; bus: rig mode through "
+                 "the CAN frames (the firmware's ControllerNode and rths-actuator's node over an in-process bus)")
       ->capture_default_str();
-  em->add_option("--velocity-limit-mps", velocity, "Command velocity limit [m/s] (rig mode)")->capture_default_str();
-  em->add_option("--acceleration-limit-mps2", acceleration, "Command acceleration limit [m/s^2] (rig mode)")->capture_default_str();
-  em->add_option("--scalar", scalar, "Controller arithmetic: double | float | q31.32 (fixed point; rig mode)")->capture_default_str();
+  em->add_option("--compensation", compensation, "none | poly:N (N = 0..3) | adaptive (rig and bus mode)")->capture_default_str();
+  em->add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate (default: --delay-s)");
+  em->add_option("--interlock", interlock, "on | off: tau_cr interlock and energy indicator (rig and bus mode)")->capture_default_str();
+  em->add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
+  em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig and bus mode; 0: pure delay)");
+  em->add_option("--stroke-limit-m", stroke, "Stroke limit of the commands and the measured displacement [m] (rig and bus mode)")
+      ->capture_default_str();
+  em->add_option("--velocity-limit-mps", velocity, "Command velocity limit [m/s] (rig and bus mode)")->capture_default_str();
+  em->add_option("--acceleration-limit-mps2", acceleration, "Command acceleration limit [m/s^2] (rig and bus mode)")->capture_default_str();
+  em->add_option("--scalar", scalar, "Controller arithmetic: double | float | q31.32 (fixed point; rig mode; bus mode: double)")
+      ->capture_default_str();
+  auto* force_lsb = em->add_option("--force-lsb-n", scaling.force_lsb_n,
+                                   "Protocol force LSB [N] (bus mode): the default, as rths-controller and rths-actuator, "
+                                   "is for kN actuators (+-16 kN); the paper's 1 kg bench model needs 0.002 (+-65 N)")
+                        ->capture_default_str();
+  auto* disp_lsb = em->add_option("--displacement-lsb-m", scaling.displacement_lsb_m,
+                                  "Protocol displacement LSB [m] (bus mode): default as rths-controller and rths-actuator "
+                                  "(+-164 mm); the paper's bench model uses 2e-6 (+-65 mm)")
+                       ->capture_default_str();
+  auto* lead = em->add_option("--sample-lead-s", sample_lead,
+                              "Bus mode: the node samples this long before the controller's next tick, which adds it to "
+                              "the loop's delay (rths-actuator: 100 us; 0: rig mode tick for tick)")
+                   ->capture_default_str();
   analysis::add_rate_options(*em, rates);
   em->add_option("--out", out_dir, "Output directory")->required();
   em->add_flag("--json", json, "Print the summary as JSON");
@@ -91,8 +110,17 @@ int run(int argc, char** argv) {
   req.delay_s = delay;
   const double step = dt > 0.0 ? dt : req.model.integration.dt_s;
   req.ground = sim::load_run_excitation(excitation, step, scale_g);
-  if (mode != "paper" && mode != "rig") throw BadInput("--mode must be paper or rig");
-  req.mode = mode == "rig" ? sim::EmulationMode::rig : sim::EmulationMode::paper;
+  if (mode != "paper" && mode != "rig" && mode != "bus") throw BadInput("--mode must be paper, rig or bus");
+  req.mode = mode == "rig" ? sim::EmulationMode::rig : mode == "bus" ? sim::EmulationMode::bus : sim::EmulationMode::paper;
+  const bool firmware = req.mode != sim::EmulationMode::paper;  // rig or bus: the controller runs
+  for (const CLI::Option* o : {force_lsb, disp_lsb, lead})
+    if (o->count() > 0 && req.mode != sim::EmulationMode::bus) throw BadInput(o->get_name() + " needs --mode bus");
+  if (!(scaling.force_lsb_n > 0.0) || !std::isfinite(scaling.force_lsb_n)) throw BadInput("--force-lsb-n must be a finite number > 0");
+  if (!(scaling.displacement_lsb_m > 0.0) || !std::isfinite(scaling.displacement_lsb_m))
+    throw BadInput("--displacement-lsb-m must be a finite number > 0");
+  if (!(sample_lead >= 0.0 && sample_lead < step)) throw BadInput("--sample-lead-s must be >= 0 and below the tick (--dt)");
+  req.bus_scaling = scaling;
+  req.sample_lead_s = sample_lead;
   if (const std::string e = sim::parse_compensation(compensation, req.controller); !e.empty()) throw BadInput(e);
   req.controller.compensated_delay_s = comp_delay >= 0.0 ? comp_delay : delay;
   if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
@@ -103,13 +131,15 @@ int run(int argc, char** argv) {
   req.controller.force_limit_N = 1e7;
   req.actuator_time_constant_s = tc;
   if (const std::string e = analysis::check_rate_options(rates); !e.empty()) throw BadInput(e);
-  if (rates.substeps > 1 && req.mode != sim::EmulationMode::rig) throw BadInput("--substeps > 1 needs --mode rig");
+  if (rates.substeps > 1 && !firmware) throw BadInput("--substeps > 1 needs --mode rig or bus");
   analysis::apply_rate_options(rates, req.controller);
   if (scalar != "double" && scalar != "float" && scalar != "q31.32") throw BadInput("--scalar must be double, float or q31.32");
   req.scalar = scalar == "float"    ? sim::ControllerScalar::float32
                : scalar == "q31.32" ? sim::ControllerScalar::fixed_q31_32
                                     : sim::ControllerScalar::float64;
-  if (req.mode == sim::EmulationMode::rig && req.controller.interlock) {
+  if (req.mode == sim::EmulationMode::bus && scalar != "double")
+    throw BadInput("--scalar " + scalar + ": bus mode runs the controller in double only (float and q31.32: --mode rig)");
+  if (firmware && req.controller.interlock) {
     if (limit_path.empty()) throw BadInput("--interlock on needs --limit FILE (from rths-analyze limit)");
     req.limit = analysis::read_limit_file(limit_path);
   }
