@@ -1,11 +1,14 @@
 #pragma once
-// Shared helpers of the analysis unit tests: the paper's models and an independent, brute-force
-// critical delay from the swept root locus (the paper's way) to cross-check the eigen-crossing.
+// Shared helpers of the analysis unit tests: the paper's models, frames of other shapes, and an
+// independent, brute-force critical delay from the swept root locus (the paper's way) to
+// cross-check the eigen-crossing.
 
 #include <limits>
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <initializer_list>
+#include <numbers>
 #include <vector>
 
 #include "critical_delay.hpp"
@@ -23,6 +26,21 @@ inline std::vector<model::Story> paper_2dof() {
   using model::Substructure;
   return {{1.0, k, c, Substructure::numerical, Substructure::numerical},
           {1.0, k, c, Substructure::physical, Substructure::physical}};
+}
+
+// A shear frame of n stories, 1000 kg at 4 Hz upwards (+10 % and +0.5 Hz a storey), 3 % damping:
+// every story numerical but the `physical` ones (story and floor), and the floors listed in
+// `numerical_floors` numerical again (a tested column under a numerical floor).
+inline std::vector<model::Story> shear_frame(std::initializer_list<int> physical, int n, std::initializer_list<int> numerical_floors = {}) {
+  using model::Substructure;
+  std::vector<model::Story> s;
+  for (int i = 0; i < n; ++i) {
+    const double m = 1000.0 * (1.0 + 0.1 * i), k = m * std::pow(2.0 * std::numbers::pi * (4.0 + 0.5 * i), 2.0);
+    s.push_back({m, k, 2.0 * 0.03 * std::sqrt(k * m), Substructure::numerical, Substructure::numerical});
+  }
+  for (int p : physical) s[static_cast<std::size_t>(p)].story = s[static_cast<std::size_t>(p)].floor = Substructure::physical;
+  for (int f : numerical_floors) s[static_cast<std::size_t>(f)].floor = Substructure::numerical;
+  return s;
 }
 
 // Largest Re s (continuous) or |z| - 1 (discrete) over all closed-loop poles: > 0 is unstable.

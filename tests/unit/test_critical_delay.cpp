@@ -183,29 +183,18 @@ void check_against_sweep(const std::vector<rths::model::Story>& s, double dt) {
   CHECK_TRUE(rths::test::instability(Ld, ex, (k + 1) * dt) > 0.0);
 }
 
-std::vector<rths::model::Story> stories(std::initializer_list<int> physical, int n, std::initializer_list<int> numerical_floors = {}) {
-  std::vector<rths::model::Story> s;
-  for (int i = 0; i < n; ++i) {
-    const double m = 1000.0 * (1.0 + 0.1 * i), k = m * std::pow(2 * M_PI * (4.0 + 0.5 * i), 2.0);
-    s.push_back({m, k, 2 * 0.03 * std::sqrt(k * m), rths::model::Substructure::numerical, rths::model::Substructure::numerical});
-  }
-  for (int p : physical) s[static_cast<std::size_t>(p)].story = s[static_cast<std::size_t>(p)].floor = rths::model::Substructure::physical;
-  for (int fl : numerical_floors) s[static_cast<std::size_t>(fl)].floor = rths::model::Substructure::numerical;
-  return s;
-}
-
 }  // namespace
 
 TEST(SweptLocusCrossCheck, PaperModel) { check_against_sweep(rths::test::paper_2dof(), 1.0 / 2048); }
 
 TEST(SweptLocusCrossCheck, TwoInterfaceStories) {
-  const auto s = stories({1, 3}, 4);  // N P N P: stories 2 and 4 physical
+  const auto s = rths::test::shear_frame({1, 3}, 4);  // N P N P: stories 2 and 4 physical
   LONGS_EQUAL(2, assemble_frame(s).interfaces());
   check_against_sweep(s, 1.0 / 1024);
 }
 
 TEST(SweptLocusCrossCheck, TestedColumnBetweenNumericalFloors) {
-  const auto s = stories({0}, 3, {0});  // ground story is a tested column, floor 1 numerical
+  const auto s = rths::test::shear_frame({0}, 3, {0});  // ground story is a tested column, floor 1 numerical
   const FrameMatrices f = assemble_frame(s);
   LONGS_EQUAL(1, f.interfaces());
   DOUBLES_EQUAL(s[0].stiffness_N_per_m, f.K2(0, 0), 1e-9);
@@ -213,7 +202,7 @@ TEST(SweptLocusCrossCheck, TestedColumnBetweenNumericalFloors) {
 }
 
 TEST(SweptLocusCrossCheck, MidHeightColumnActsOnBothFloors) {
-  const auto s = stories({1}, 3, {1});  // story 2 physical between numerical floors 1 and 2
+  const auto s = rths::test::shear_frame({1}, 3, {1});  // story 2 physical between numerical floors 1 and 2
   const FrameMatrices f = assemble_frame(s);
   const double k = s[1].stiffness_N_per_m;
   // Its whole force is delayed in both floors' equations.

@@ -170,18 +170,6 @@ std::vector<cd> dominant_eigenvalues(const Eigen::MatrixXd& phi, int count) {
   return v;
 }
 
-// The frames of SweptLocusCrossCheck (1000 kg stories at 4, 4.5, ... Hz, 3 % damping).
-std::vector<model::Story> frame(std::initializer_list<int> physical, int n, std::initializer_list<int> numerical_floors = {}) {
-  std::vector<model::Story> s;
-  for (int i = 0; i < n; ++i) {
-    const double m = 1000.0 * (1.0 + 0.1 * i), k = m * std::pow(2 * M_PI * (4.0 + 0.5 * i), 2.0);
-    s.push_back({m, k, 2 * 0.03 * std::sqrt(k * m), model::Substructure::numerical, model::Substructure::numerical});
-  }
-  for (int p : physical) s[static_cast<std::size_t>(p)].story = s[static_cast<std::size_t>(p)].floor = model::Substructure::physical;
-  for (int fl : numerical_floors) s[static_cast<std::size_t>(fl)].floor = model::Substructure::numerical;
-  return s;
-}
-
 template <typename F>
 void check_rejects(F f, const char* field) {
   try {
@@ -361,7 +349,8 @@ TEST(MultiRateRig, OtherRigFramesAgreeWithTheRig) {
     std::vector<model::Story> stories;
     int actuators, physical_floors;
   };
-  for (const Case& k : {Case{frame({0}, 3, {0}), 1, 0}, Case{frame({0, 2}, 3, {0}), 2, 1}, Case{frame({2, 3}, 4), 1, 2}}) {
+  for (const Case& k : {Case{test::shear_frame({0}, 3, {0}), 1, 0}, Case{test::shear_frame({0, 2}, 3, {0}), 2, 1},
+                        Case{test::shear_frame({2, 3}, 4), 1, 2}}) {
     const MultiRateLoop lp = loop_of(1, 3, 0);
     const analysis::MultiRateCriticalDelay r = analysis::multi_rate_critical_delay(k.stories, lp);
     CHECK_TRUE(r.found && !r.unstable_without_delay);
@@ -411,7 +400,7 @@ TEST(MultiRateAnalysis, RejectsBadInputsNamingTheField) {
   check_rejects([&] { analysis::multi_rate_critical_delay(s, loop_of(1, 3, 0), 0.0); }, "tau_max_s");
   check_rejects([&] { analysis::command_generator_weights(loop_of(3, 2, 3)); }, "target_latency_ticks");
   // A numerical story on a physical floor (the firmware refuses it) and a frame with no interface.
-  auto on_physical = frame({1}, 3);
+  auto on_physical = test::shear_frame({1}, 3);
   check_rejects([&] { analysis::multi_rate_spectral_radius(on_physical, loop_of(1, 3, 0), 0.0); }, "stories");
-  check_rejects([&] { analysis::multi_rate_spectral_radius(frame({}, 2), loop_of(1, 3, 0), 0.0); }, "stories");
+  check_rejects([&] { analysis::multi_rate_spectral_radius(test::shear_frame({}, 2), loop_of(1, 3, 0), 0.0); }, "stories");
 }
