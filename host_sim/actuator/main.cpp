@@ -90,9 +90,11 @@ int run(int argc, char** argv) {
   app.add_option("--delay-s", delay, "Actuator pure delay [s]")->required();
   app.add_option("--dt", dt, "Controller tick [s] (default: the model's dt_s)");
   app.add_option("--dynamics", dynamics, "none | first:T | third:T,FN,ZETA")->capture_default_str();
-  int substeps = 4;
+  int rk4_steps = 4;
   double cfg_stroke = 0.15, cfg_force = 2e4;
-  app.add_option("--substeps", substeps, "RK4 steps of the specimen per tick (4 at 2048 Hz: h = 122 us)")->capture_default_str();
+  // --substeps: the old spelling, kept as an alias (rths-controller's --substeps is the multi-rate loop).
+  app.add_option("--rk4-steps,--substeps", rk4_steps, "RK4 steps of the specimen per tick (4 at 2048 Hz: h = 122 us; --substeps: the old name)")
+      ->capture_default_str();
   app.add_option("--sample-lead-s", lead, "Feedback sampled this long before the controller's next tick")->capture_default_str();
   app.add_option("--noise-m", noise_m, "Displacement sensor noise, standard deviation [m]");
   app.add_option("--noise-n", noise_n, "Force sensor noise, standard deviation [N]");
@@ -136,7 +138,7 @@ int run(int argc, char** argv) {
     cfg.actuator.ramp_end_delay_s = v[0], cfg.actuator.ramp_start_s = v[1], cfg.actuator.ramp_end_s = v[2];
   }
   cfg.sample_lead_s = lead;
-  cfg.substeps = substeps;
+  cfg.specimen_rk4_steps = rk4_steps;
   cfg.stroke_limit_m = cfg_stroke;
   cfg.force_limit_N = cfg_force;
   cfg.displacement_noise_m = noise_m;

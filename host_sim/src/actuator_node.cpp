@@ -14,7 +14,7 @@ std::string validate(const ActuatorNodeConfig& c, const std::vector<model::Story
   if (!protocol::is_valid(c.protocol)) return "protocol configuration is invalid (profile, actuator count, scaling or id offset)";
   if (c.node_id < 2 || c.node_id > protocol::kMaxNodeId) return "node_id must be 2..15";
   if (!(std::isfinite(c.dt_s) && c.dt_s > 0.0)) return "dt_s must be > 0";
-  if (c.substeps < 1) return "substeps must be >= 1";
+  if (c.specimen_rk4_steps < 1) return "specimen_rk4_steps (RK4 steps of the specimen per tick) must be >= 1";
   if (const std::string a = validate(c.actuator); !a.empty()) return a;
   if (!(std::isfinite(c.sample_lead_s) && c.sample_lead_s >= 0.0 && c.sample_lead_s < c.dt_s))
     return "sample_lead_s must be in [0, dt)";
@@ -46,7 +46,7 @@ double ActuatorNode::ground_on_table(double t_local) const {
 }
 
 void ActuatorNode::integrate_to(double t) {
-  const double h_max = cfg_.dt_s / cfg_.substeps;
+  const double h_max = cfg_.dt_s / cfg_.specimen_rk4_steps;
   auto positions = [this](double tt, Eigen::VectorXd& u, Eigen::VectorXd& du) { actuator_.position(tt, u, du); };
   auto ag = [this](double tt) { return ground_on_table(tt); };
   while (t - t_phys_ > 1e-12) {

@@ -58,7 +58,7 @@ struct ActuatorNodeConfig {
   protocol::Config protocol{};
   std::uint8_t node_id = protocol::kDefaultActuatorNodeId;
   double dt_s = 1.0 / 2048;  // the controller's tick (commands are due one tick after issue)
-  int substeps = 16;         // RK4 steps of the specimen per tick
+  int specimen_rk4_steps = 16;  // RK4 steps of the specimen per tick
   ActuatorModel actuator{};
   double sample_lead_s = 0.0;          // feedback sampled this long before the controller's next tick
   double displacement_noise_m = 0.0;   // standard deviation of the measurement noise

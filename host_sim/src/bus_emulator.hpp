@@ -37,7 +37,7 @@ struct BusLoopFaults {
 std::string validate(const BusLoopFaults& faults);
 
 struct BusOptions {
-  // As for rig mode: dt, lambda, the actuator, the specimen's RK4 steps per tick (substeps),
+  // As for rig mode: dt, lambda, the actuator, the specimen's RK4 steps per tick (specimen_rk4_steps),
   // duration, the controller's settings, the limit, the ground motion. The controller runs in
   // double only: rig.scalar must be float64.
   RigOptions rig{};
@@ -45,7 +45,7 @@ struct BusOptions {
   // the loop).
   protocol::Config protocol{};
   // The node's own settings (sample_lead_s, noise, limits, node id) and faults. Its protocol,
-  // dt_s, substeps and actuator are the loop's: taken from `protocol` and `rig`.
+  // dt_s, specimen_rk4_steps and actuator are the loop's: taken from `protocol` and `rig`.
   ActuatorNodeConfig node{};
 };
 

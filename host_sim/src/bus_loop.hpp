@@ -20,7 +20,7 @@
 // handles the commands still under way and the controller ticks once more, unrecorded, to read
 // the node's last answers: then every frame sent has been received or is counted as pending.
 // Costs per tick: the controller's tick, one command and one feedback frame (two encodes, two
-// decodes, plus one decode in the tap), the specimen's RK4 steps (substeps per tick), and the
+// decodes, plus one decode in the tap), the specimen's RK4 steps (specimen_rk4_steps per tick), and the
 // record's vectors (one heap allocation each, as in rig mode).
 //
 // Internal to rths_sim but for the tests: the instantiations of every size are compiled once,
@@ -114,7 +114,7 @@ BusLoop<N, R>::BusLoop(const std::vector<model::Story>& stories, const BusOption
   ActuatorNodeConfig nc = options.node;
   nc.protocol = protocol_;
   nc.dt_s = rig_.dt_s;
-  nc.substeps = rig_.substeps;
+  nc.specimen_rk4_steps = rig_.specimen_rk4_steps;
   nc.actuator = rig_.actuator;
   if (const std::string e = validate(nc, stories); !e.empty()) {
     error_ = "actuator node: " + e;

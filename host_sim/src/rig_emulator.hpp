@@ -27,7 +27,7 @@ struct RigOptions {
   double dt_s = 1.0 / 2048.0;
   double lambda = 4.0;
   ActuatorModel actuator{};               // delay and dynamics (servo_actuator.hpp)
-  int substeps = 16;                      // RK4 steps of the specimen per control tick
+  int specimen_rk4_steps = 16;            // RK4 steps of the specimen per control tick
   double duration_s = 10.0;               // then finish() and the ramp
   control::ControllerConfig controller{};
   const limit::LimitArtifact* limit = nullptr;  // required when controller.interlock

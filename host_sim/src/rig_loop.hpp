@@ -71,8 +71,8 @@ RigRun run(const std::vector<model::Story>& stories, const RigOptions& opt) {
     out.residual_delay_s.push_back(ctl->residual_delay_s());
 
     act.command(t, o.command_m);
-    const double h = opt.dt_s / opt.substeps;
-    for (int s = 0; s < opt.substeps; ++s) {
+    const double h = opt.dt_s / opt.specimen_rk4_steps;
+    for (int s = 0; s < opt.specimen_rk4_steps; ++s) {
       const double ts = t + s * h;
       act.advance(ts, h);  // the actuator dynamics advance with the specimen
       specimen.step(ts, h, positions, ground_on_table);

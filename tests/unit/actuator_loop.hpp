@@ -54,12 +54,15 @@ struct Loop {
   Bus& bus;
   control::ControllerNode<1, 1, double>* ctl = nullptr;
   sim::ActuatorNode* node = nullptr;
-  std::vector<double> x1;  // the numerical floor, per tick
-  long late_answers = 0;   // commands delivered at or after the controller's next tick
+  std::vector<double> x1;       // the numerical floor, per tick
+  std::vector<double> command;  // the command sent, per tick
+  long late_answers = 0;        // commands delivered at or after the controller's next tick
 
-  // The node's settings and faults; its actuator and substeps are the loop's.
-  Loop(const sim::ActuatorNodeConfig& nc, double duration, bool interlock = false, const limit::LimitArtifact* lim = nullptr)
-      : loop(paper_stories(), options(nc, duration, interlock, lim)), bus(loop.bus()) {
+  // The node's settings and faults; its actuator and specimen_rk4_steps are the loop's. `tune`, when given,
+  // changes the controller's settings after the defaults below (compensation, the envelope).
+  Loop(const sim::ActuatorNodeConfig& nc, double duration, bool interlock = false, const limit::LimitArtifact* lim = nullptr,
+       void (*tune)(control::ControllerConfig&) = nullptr)
+      : loop(paper_stories(), options(nc, duration, interlock, lim, tune)), bus(loop.bus()) {
     CHECK_EQUAL(std::string(), loop.error());
     ctl = &loop.controller_node();
     node = &loop.actuator_node();
@@ -70,21 +73,24 @@ struct Loop {
     const sim::RigRun r = loop.run(f);
     CHECK_EQUAL(std::string(), r.error);
     for (const auto& v : r.numerical_m) x1.push_back(v(0));
+    for (const auto& v : r.command_m) command.push_back(v(0));
     late_answers = loop.late_answers();
   }
 
  private:
   // The controller as rths-controller configures it: deadline = one tick.
-  sim::BusOptions options(const sim::ActuatorNodeConfig& nc, double duration, bool interlock, const limit::LimitArtifact* lim) {
+  sim::BusOptions options(const sim::ActuatorNodeConfig& nc, double duration, bool interlock, const limit::LimitArtifact* lim,
+                          void (*tune)(control::ControllerConfig&)) {
     sim::BusOptions o;
     o.rig.dt_s = kLoopDt;
     o.rig.lambda = 4.0;
     o.rig.actuator = nc.actuator;
-    o.rig.substeps = nc.substeps;
+    o.rig.specimen_rk4_steps = nc.specimen_rk4_steps;
     o.rig.duration_s = duration;
     o.rig.controller.interlock = interlock;
     o.rig.controller.deadline_s = kLoopDt;
     o.rig.limit = lim;
+    if (tune != nullptr) tune(o.rig.controller);
     o.rig.ground = [this](double t) { return sim::accel_at(ground, t); };
     o.protocol = bench_scale();
     o.node = nc;

@@ -4,6 +4,7 @@
 // the document promises asserted, and every frame of every run accounted for
 // (test::check_every_frame_accounted plus the sequence counts of each case).
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -291,5 +292,58 @@ TEST(FaultMatrix, StuckValuesTripFrozenSensor) {
   CHECK_TRUE(c.state() == control::State::tripped);
   STRCMP_EQUAL("frozen_sensor", control::to_string(c.trip_reason()));
   CHECK_TRUE(c.trip_time_s() >= 0.5 + 0.1 && c.trip_time_s() < 0.5 + 0.3);
+  test::check_every_frame_accounted(l);
+}
+
+namespace {
+
+// Every command the loop sent stayed within the controller's envelope (stroke, rate, acceleration).
+void check_commands_inside(const Loop& l, const control::CommandEnvelopeConfig& e) {
+  const std::vector<double>& c = l.command;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    CHECK_TRUE(std::abs(c[i]) <= e.stroke_m);
+    if (i >= 1) CHECK_TRUE(std::abs(c[i] - c[i - 1]) <= e.velocity_mps * kLoopDt * (1 + 1e-9));
+    if (i >= 2) CHECK_TRUE(std::abs(c[i] - 2 * c[i - 1] + c[i - 2]) <= e.acceleration_mps2 * kLoopDt * kLoopDt * (1 + 1e-6));
+  }
+}
+
+}  // namespace
+
+// Over-compensation: an 8 ms actuator compensated by a cubic extrapolation rings at the Nyquist
+// rate within a few hundredths of a second; the instability detector trips before any command
+// leaves the envelope, and the largest command stays a fraction of a millimetre.
+TEST(FaultMatrix, OverCompensationTripsInstabilityInsideTheEnvelope) {
+  sim::ActuatorNodeConfig nc;
+  nc.actuator.delay_s = 0.008;
+  Loop l(nc, 1.0, false, nullptr, [](control::ControllerConfig& c) {
+    c.compensation = control::CompensationMode::polynomial;
+    c.polynomial_order = 3;
+    c.compensated_delay_s = 0.008;
+  });
+  l.run();
+  check_trip(l, "instability", 0.015, 0.015);  // measured 0.0107 s
+  const double peak = std::abs(*std::max_element(l.command.begin(), l.command.end(), [](double a, double b) { return std::abs(a) < std::abs(b); }));
+  CHECK_TRUE(peak < 1e-3);
+  check_commands_inside(l, control::ControllerConfig{}.envelope);
+  test::check_every_frame_accounted(l);
+}
+
+// A velocity limit below the run's rates (El Centro drives the command at up to 0.5 m/s): the
+// first command faster than 0.3 m/s, the one the fault-free run sends at that tick, is not sent;
+// the controller trips velocity_limit on it and ramps home from the command before it, inside
+// the envelope; the node sees TRIPPED.
+TEST(FaultMatrix, ACommandFasterThanTheVelocityLimitIsNotSentAndTrips) {
+  Loop free_run(two_ms(), 4.0);
+  free_run.run();
+  std::size_t first = 1;
+  while (first < free_run.command.size() && std::abs(free_run.command[first] - free_run.command[first - 1]) <= 0.3 * kLoopDt) ++first;
+  CHECK_TRUE(first < free_run.command.size());
+  Loop l(two_ms(), 4.0, false, nullptr, [](control::ControllerConfig& c) { c.envelope.velocity_mps = 0.3; });
+  l.run();
+  // Row k is the tick at k dt; trip_time_s() is the time that tick computes for, (k + 1) dt.
+  check_trip(l, "velocity_limit", static_cast<double>(first + 1) * kLoopDt, 0.5 * kLoopDt);  // 2.307 s
+  control::CommandEnvelopeConfig e;
+  e.velocity_mps = 0.3;
+  check_commands_inside(l, e);
   test::check_every_frame_accounted(l);
 }

@@ -78,7 +78,7 @@ std::vector<double> rig_free_response(const std::vector<model::Story>& stories, 
   o.dt_s = dt;
   o.actuator.delay_s = tau;
   o.duration_s = duration;
-  o.substeps = rk4_substeps;
+  o.specimen_rk4_steps = rk4_substeps;
   o.controller.interlock = false;
   o.controller.envelope.stroke_m = 1e6;
   o.controller.force_limit_N = 1e12;
