@@ -101,22 +101,36 @@ TEST(PaperEmulation, BoundedAt10And_DivergingAt20And40Over2048ForBothExcitations
 TEST_GROUP(RigEmulation){};
 
 TEST(RigEmulation, AgreesWithPaperModeAtSmallTimeStep) {
-  // Pure actuator delay: the rig is the paper's model shifted in time on the physical side.
+  // Pure actuator delay: the rig is the paper's model shifted in time on the physical side. With
+  // no delay the actuator samples each command's breakpoint exactly, where its slope is the one
+  // arriving there (servo_actuator.cpp; a zero slope there once gave an error of 1.33).
   sim::EmulationRequest req;
   req.model = paper_model(1.0 / 2048);
   req.ground = el_centro();
-  req.delay_s = 0.002;
   req.controller.interlock = false;
   req.controller.envelope.stroke_m = 1.0;
-  const sim::EmulationResult paper = sim::emulate(req);
-  req.mode = sim::EmulationMode::rig;
-  const sim::EmulationResult rig = sim::emulate(req);
-  CHECK_TRUE(rig.error.empty());
-  const double e_paper = paper.summary["rms_error_vs_target"].get<double>();
-  const double e_rig = rig.summary["rms_error_vs_target"].get<double>();
-  DOUBLES_EQUAL(e_paper, e_rig, 0.02);
-  const double p0 = paper.summary["peak_abs_disp_m"][0].get<double>(), p1 = rig.summary["peak_abs_disp_m"][0].get<double>();
-  DOUBLES_EQUAL(p0, p1, 0.02 * p0);
+  double e_no_delay = 0.0;
+  for (const double tau : {0.0, 0.002}) {
+    req.delay_s = tau;
+    req.mode = sim::EmulationMode::paper;
+    const sim::EmulationResult paper = sim::emulate(req);
+    req.mode = sim::EmulationMode::rig;
+    const sim::EmulationResult rig = sim::emulate(req);
+    CHECK_TRUE(rig.error.empty());
+    CHECK_FALSE(rig.summary["tripped"].get<bool>());
+    const double e_paper = paper.summary["rms_error_vs_target"].get<double>();
+    const double e_rig = rig.summary["rms_error_vs_target"].get<double>();
+    DOUBLES_EQUAL(e_paper, e_rig, 0.02);
+    for (std::size_t j = 0; j < 2; ++j) {
+      const double p0 = paper.summary["peak_abs_disp_m"][j].get<double>(), p1 = rig.summary["peak_abs_disp_m"][j].get<double>();
+      DOUBLES_EQUAL(p0, p1, 0.02 * p0);
+    }
+    if (tau == 0.0) {
+      e_no_delay = e_rig;
+    } else {
+      CHECK_TRUE(e_no_delay < e_rig);  // no delay: the smallest error, not the largest
+    }
+  }
 }
 
 TEST(RigEmulation, InterlockNeverTripsBelowTheLimitAndTripsAboveTauCrBeforeTheResponseGrows) {

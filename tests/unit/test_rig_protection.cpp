@@ -1,7 +1,7 @@
 // The protections that guard the rig rather than the tau_cr promise (docs/safety.md), in rig mode
 // on the paper model at dt = 1/2048 s: an over-compensated loop that chatters at the Nyquist rate
-// trips `instability` within milliseconds with no command outside the envelope ever sent, no
-// stable run trips in any compensation mode, and no actuator delay agrees with paper mode.
+// trips `instability` within milliseconds with no command outside the envelope ever sent, and no
+// stable run trips in any compensation mode.
 // Everything is read back from the history rths-sim writes (EmulationResult::csv).
 
 #include <cmath>
@@ -179,29 +179,4 @@ TEST(RigProtection, NoStableRunBelowTheLimitTripsInAnyCompensationMode) {
     }
   }
   CHECK_TRUE(stable >= runs - 4);
-}
-
-// No actuator delay in rig mode is paper mode within the tolerance the modes keep at 2 ms
-// (RigEmulation.AgreesWithPaperModeAtSmallTimeStep): the actuator then samples each command's
-// breakpoint exactly, where the slope is the one arriving there (servo_actuator.cpp).
-TEST(RigProtection, NoDelayInRigModeAgreesWithPaperMode) {
-  sim::EmulationRequest req;
-  req.model = paper_model();
-  req.ground = el_centro();
-  req.delay_s = 0.0;
-  req.controller.interlock = false;
-  req.controller.envelope.stroke_m = 1.0;
-  const sim::EmulationResult paper = sim::emulate(req);
-  req.mode = sim::EmulationMode::rig;
-  const sim::EmulationResult rig = sim::emulate(req);
-  CHECK_TRUE(rig.error.empty());
-  CHECK_FALSE(rig.summary["tripped"].get<bool>());
-  DOUBLES_EQUAL(paper.summary["rms_error_vs_target"].get<double>(), rig.summary["rms_error_vs_target"].get<double>(), 0.02);
-  for (std::size_t j = 0; j < 2; ++j) {
-    const double p = paper.summary["peak_abs_disp_m"][j].get<double>(), q = rig.summary["peak_abs_disp_m"][j].get<double>();
-    DOUBLES_EQUAL(p, q, 0.02 * p);
-  }
-  // ... and it is the smallest error of the small delays, not the largest (it was 1.33).
-  req.delay_s = 0.0005;
-  CHECK_TRUE(rig.summary["rms_error_vs_target"].get<double>() < sim::emulate(req).summary["rms_error_vs_target"].get<double>());
 }
