@@ -27,6 +27,8 @@ EXPECTED = {
     "stuck": ("TRIPPED", "frozen_sensor"),
     "velocity": ("TRIPPED", "velocity_limit"),
     "chatter": ("TRIPPED", "instability"),
+    "chatter_interlock": ("TRIPPED", "instability"),
+    "chatter16": ("TRIPPED", "instability"),
 }
 # The controller's command envelope at its defaults (firmware command_envelope.hpp), the
 # velocity case's own limit, the tick, and the no-delay peak of the floor the command drives
@@ -132,11 +134,12 @@ def main():
             check_envelope(check, case, a.out)
         elif case == "velocity":
             check_envelope(check, case, a.out)
-        elif case == "chatter":
+        elif case in ("chatter", "chatter_interlock", "chatter16"):
             t = ctl.get("trip_time_s") or 0.0
             c = check_envelope(check, case, a.out)
+            what = "poly:2 for 16 ms" if case == "chatter16" else "poly:3 for 8 ms" + (", interlock on" if case == "chatter_interlock" else "")
             check(t < 0.5 and max(map(abs, c)) <= 1.5 * NO_DELAY_PEAK_M,
-                  f"over-compensation (poly:3 for 8 ms) tripped at {t:.4f} s, |command| <= 1.5 x the no-delay peak")
+                  f"over-compensation ({what}) tripped at {t:.4f} s, |command| <= {max(map(abs, c)):.3g} m <= 1.5 x the no-delay peak")
 
         # The logs: every frame one program sent, the other received (but for one in flight at the end).
         # The controller starts sending (IDLE commands) while the node may still be opening its

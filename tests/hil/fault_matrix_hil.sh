@@ -15,7 +15,7 @@ hil_args fault_matrix_hil.sh "" "$@"
 [ ${#hil_rest[@]} -eq 0 ] || { echo "fault_matrix_hil.sh: unknown argument ${hil_rest[0]}" >&2; exit 2; }
 
 # name|actuator delay [s]|rths-actuator fault options|rths-controller options (the reactions are
-# in check_fault_matrix_hil.py)
+# in check_fault_matrix_hil.py; --interlock off unless the options say otherwise)
 cases=(
   "drop1|0.002|--drop-rate 0.01|"
   "drop5|0.002|--drop-rate 0.05|"
@@ -31,13 +31,18 @@ cases=(
   "stuck|0.002|--stuck-at 1.0|"
   "velocity|0.002||--velocity-limit-mps 0.3"
   "chatter|0.008||--compensation poly:3 --compensated-delay-s 0.008"
+  "chatter_interlock|0.008||--compensation poly:3 --compensated-delay-s 0.008 --interlock on --limit \$RTHS_HIL_FILES/limit.json"
+  "chatter16|0.016||--compensation poly:2 --compensated-delay-s 0.016"
 )
+# The paper's limit at this tick with a 1 ms margin, for the case with the interlock on.
+"$bin/analysis_tool/rths-analyze" limit "$model" --dt "$dt" --margin-s 0.001 --out "$work/limit.json" >/dev/null
 
 {
   echo 'set -e'
   echo 'cd "$TMPDIR"'
   for c in "${cases[@]}"; do
     IFS='|' read -r name delay faults controller_options <<<"$c"
+    case "$controller_options" in *--interlock*) ;; *) controller_options="--interlock off $controller_options" ;; esac
     cat <<GUEST
 rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
   --delay-s $delay --dt $dt ${scale[*]} $faults \
@@ -52,7 +57,7 @@ GUEST
     cat <<GUEST
 set +e
 rths-controller \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
-  --dt $dt --duration-s 2.5 ${scale[*]} --interlock off $controller_options \
+  --dt $dt --duration-s 2.5 ${scale[*]} $controller_options \
   --log \$RTHS_HIL_OUT/$name.controller.log --json \$RTHS_HIL_OUT/$name.controller.json \
   --history \$RTHS_HIL_OUT/$name.history.csv > \$RTHS_HIL_OUT/$name.controller.out 2>&1
 echo \$? > \$RTHS_HIL_OUT/$name.controller.rc
@@ -65,7 +70,7 @@ GUEST
   echo 'exit 0'
 } > "$work/guest.sh"
 
-hil_vm --timeout 900 --mem 1024 -- "$(command -v cansend)"
+hil_vm --timeout 900 --mem 1024 -- "$(command -v cansend)" "$work/limit.json"
 names=()
 for c in "${cases[@]}"; do names+=("${c%%|*}"); done
 /usr/bin/python3 "$here/check_fault_matrix_hil.py" --out "$work/vm/files" "${names[@]}" | tee "$work/result.txt"
