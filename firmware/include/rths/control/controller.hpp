@@ -157,7 +157,6 @@ class Controller {
     frozen_sensor_.configure(cfg.frozen_sensor, dt_s);
     delay_interlock_.configure(cfg.delay_confirm_s, dt_s);
     delay_interlock_.disarm();
-    has_limit_ = false;
     enter(State::idle);
     return ConfigureStatus::ok;
   }
@@ -168,14 +167,11 @@ class Controller {
     if (state_ != State::idle) return ArmStatus::not_idle;
     if (artifact == nullptr) {
       if (cfg_.interlock) return ArmStatus::limit_required;
-      has_limit_ = false;
       delay_interlock_.disarm();
     } else {
       last_arm_check_ = limit::check_for_arming(*artifact, model_hash_, dt_, lambda_, loop_rates());
       if (last_arm_check_ != limit::ArmCheck::ok) return ArmStatus::artifact_rejected;
-      limit_ = *artifact;
-      has_limit_ = true;
-      delay_interlock_.arm(limit_.trip_threshold_s());
+      delay_interlock_.arm(artifact->trip_threshold_s());
     }
     enter(State::armed);
     return ArmStatus::ok;
@@ -485,8 +481,6 @@ class Controller {
   DelayInterlock delay_interlock_;
   EnergyIndicator<N, R> energy_;
   crypto::Sha256Digest model_hash_{};
-  limit::LimitArtifact limit_{};
-  bool has_limit_ = false;
   limit::ArmCheck last_arm_check_ = limit::ArmCheck::ok;
   BuildResult build_result_ = BuildResult::ok;
   ConfigureResult configure_result_ = ConfigureResult::ok;

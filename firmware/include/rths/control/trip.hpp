@@ -12,7 +12,7 @@ enum class TripReason : std::uint8_t {
   none = 0,
   delay_limit,      // the residual loop delay stayed at or above tau_cr - margin
   energy_injection, // the interface kept injecting energy
-  stroke_limit,     // a new command or a measured displacement beyond the stroke limit
+  stroke_limit,     // the next command or a measured displacement beyond the stroke limit
   force_limit,      // a measured force beyond the force limit
   not_finite,       // NaN / infinity / saturated arithmetic in the loop
   stale_feedback,   // no fresh feedback frame for too many ticks
@@ -21,8 +21,8 @@ enum class TripReason : std::uint8_t {
   ground_motion_underrun,  // the streamed ground motion ran dry for too many ticks
   node_fault,       // the actuator node flagged a fault in its feedback (sensor, limit, ...)
   bus_off,          // the controller's CAN port went bus-off: no command reaches the node
-  velocity_limit,      // a new command moved faster than the envelope's velocity limit
-  acceleration_limit,  // a new command broke the envelope's acceleration limit
+  velocity_limit,      // the next command moved faster than the envelope's velocity limit
+  acceleration_limit,  // the next command broke the envelope's acceleration limit
   instability,      // the command-minus-target error grew at high frequency (chatter)
   frozen_sensor,    // a measured displacement stayed frozen while its command moved
 };

@@ -53,7 +53,7 @@ enum class TripReason : std::uint8_t {
   energy_injection = 12,    // the interface kept injecting energy (docs/safety.md)
   ground_motion = 13,       // the streamed ground motion ran dry (underruns)
   bus_off = 14,             // the controller's CAN controller went bus-off
-  velocity_limit = 15,      // a new command broke the command envelope's velocity limit
+  velocity_limit = 15,      // the next command broke the command envelope's velocity limit
   acceleration_limit = 16,  // ... its acceleration limit
   instability = 17,         // high-frequency growth of command - target (chatter)
   frozen_sensor = 18,       // a measured displacement froze while its command moved
