@@ -36,7 +36,8 @@ Cost run_case(int substeps, int latency, long blocks) {
   cfg.substeps = substeps;
   cfg.target_latency_ticks = latency;
   if (ctl.configure(stories.data(), stories.size(), 1.0 / 2048, 4.0, cfg) != control::ConfigureStatus::ok) std::abort();
-  if (ctl.arm(nullptr) != control::ArmStatus::ok || !ctl.start()) std::abort();
+  const limit::LimitArtifact limit = bench::bench_limit<N>(stories, 1.0 / 2048, 4.0, substeps, cfg.command_order, latency);
+  if (ctl.arm(&limit) != control::ArmStatus::ok || !ctl.start()) std::abort();
   control::TickInput<1> in;
   double x = 0.0, sink = 0.0;
   // Fixed storage, like the firmware's (no heap in this tree): tick j of block b at times[j][b].

@@ -23,7 +23,8 @@ double ns_per_tick(long ticks, const char* name) {
   static control::Controller<N, 1, Scalar> ctl;  // static: large histories stay off the stack
   control::ControllerConfig cfg = bench::bench_config();
   if (ctl.configure(stories.data(), stories.size(), 1.0 / 2048, 4.0, cfg) != control::ConfigureStatus::ok) std::abort();
-  if (ctl.arm(nullptr) != control::ArmStatus::ok || !ctl.start()) std::abort();
+  const limit::LimitArtifact limit = bench::bench_limit<N>(stories, 1.0 / 2048, 4.0);
+  if (ctl.arm(&limit) != control::ArmStatus::ok || !ctl.start()) std::abort();
   control::TickInput<1> in;
   double x = 0.0, sink = 0.0;
   const auto t0 = std::chrono::steady_clock::now();

@@ -19,15 +19,39 @@ std::array<model::Story, N + 1> uniform_frame() {
   return s;
 }
 
-// Adaptive compensation, interlock off (no limit needed; the monitors' arithmetic is the same
-// either way), limits far away so that nothing trips.
+// Adaptive compensation, the interlock on (armed with bench_limit()), limits far away so that
+// nothing trips: every monitor runs every tick.
 inline control::ControllerConfig bench_config() {
   control::ControllerConfig cfg;
-  cfg.interlock = false;
   cfg.compensation = control::CompensationMode::adaptive;
   cfg.envelope = {10.0, 1e9, 1e9};  // checked every tick all the same
   cfg.force_limit_N = 1e12;
   return cfg;
+}
+
+// A limit artifact for the frame, made up for the benchmarks (not computed): a threshold of 1 s
+// that no estimate reaches, and the energy indicator's band at 50 rad/s (the frame's modes are
+// 5-30 Hz; the band's cost does not depend on where it is).
+template <int N>
+limit::LimitArtifact bench_limit(const std::array<model::Story, N + 1>& stories, double dt_s, double lambda,
+                                 int substeps = 1, int command_order = 3, int target_latency_ticks = 0) {
+  limit::LimitArtifact a{};
+  a.format_version = limit::kFormatVersion;
+  a.tool_version = {{'b', 'e', 'n', 'c', 'h'}};
+  a.method = substeps > 1 ? limit::Method::multi_rate_lifted : limit::Method::discrete_exact;
+  a.critical_mode = 1;
+  a.story_count = N + 1;
+  a.tau_cr_s = 1.0;
+  a.omega_cr_rad_s = 50.0;
+  a.dt_s = dt_s;
+  a.lambda = lambda;
+  const limit::LoopRates r = limit::loop_rates(substeps, command_order, target_latency_ticks);
+  a.substeps = r.substeps;
+  a.command_order = r.command_order;
+  a.target_latency_ticks = r.target_latency_ticks;
+  a.model_sha256 = model::model_hash(stories.data(), stories.size());
+  limit::seal(a);
+  return a;
 }
 
 }  // namespace rths::bench

@@ -1,13 +1,15 @@
 // The controller's monitors, each on its own with synthetic signals (controller.hpp wires them):
 // the command envelope, the ramp home, the instability detector, the frozen-sensor monitor, the
-// delay interlock, and the precondition hook.
+// delay interlock, the energy indicator and its band-pass, and the precondition hook.
 
 #include <Eigen/Core>
 #include <cmath>
 #include <vector>
 
+#include "rths/control/band_pass.hpp"
 #include "rths/control/command_envelope.hpp"
 #include "rths/control/delay_interlock.hpp"
+#include "rths/control/energy_indicator.hpp"
 #include "rths/control/frozen_sensor_monitor.hpp"
 #include "rths/control/instability_detector.hpp"
 #include "rths/control/precondition.hpp"
@@ -225,6 +227,165 @@ TEST(DelayInterlock, TripsAfterTheConfirmationTimeAboveTheThresholdAndNeverDisar
   CHECK_FALSE(d.update(0.004));  // one tick below resets the count
   for (int k = 1; k < 205; ++k) CHECK_FALSE(d.update(0.005));
   CHECK_TRUE(d.update(0.005));
+}
+
+TEST_GROUP(BandPass){};
+
+namespace {
+// Steady-state gain and phase [rad] of the filter at omega, from the last cycles of a long sine.
+void response(BandPass<1>& bp, double omega, double dt, double& gain, double& phase) {
+  const int n = static_cast<int>(60.0 / dt);
+  double ss = 0.0, sc = 0.0;
+  int used = 0;
+  for (int k = 0; k < n; ++k) {
+    const double y = bp.step(v1(std::sin(omega * k * dt)))(0);
+    if (k < n / 2) continue;
+    ss += y * std::sin(omega * k * dt);
+    sc += y * std::cos(omega * k * dt);
+    ++used;
+  }
+  gain = 2.0 * std::hypot(ss, sc) / used;
+  phase = std::atan2(sc, ss);
+}
+}  // namespace
+
+TEST(BandPass, UnitGainAndNoPhaseAtTheCentreAndTheFarModeAttenuated) {
+  const double omega = 50.6, dt = 10.0 / 2048, q = 1.5;
+  BandPass<1> bp;
+  bp.design(omega, q, dt);
+  CHECK_FALSE(bp.pass_through());
+  double gain = 0.0, phase = 1.0;
+  response(bp, omega, dt, gain, phase);
+  DOUBLES_EQUAL(1.0, gain, 1e-3);
+  DOUBLES_EQUAL(0.0, phase, 1e-3);
+  // A mode at omega / 2.6 (the paper model's first, 19.4 against 50.6 rad/s): -21.6 dB in
+  // continuous time; the bilinear transform's warping moves it by a few tenths of a dB.
+  bp.design(omega, q, dt);
+  response(bp, omega / 2.6, dt, gain, phase);
+  DOUBLES_EQUAL(-21.6, 20.0 * std::log10(gain), 0.5);
+}
+
+TEST(BandPass, NoBandWithoutAFrequencyOrNearNyquistPassesEverything) {
+  const double dt = 1e-3, nyquist = 3.14159265358979 / dt;
+  for (double omega : {0.0, -5.0, 0.95 * nyquist, std::nan("")}) {
+    BandPass<2> bp;
+    bp.design(omega, 1.5, dt);
+    CHECK_TRUE(bp.pass_through());
+    CHECK_TRUE(bp.step(Vec2(0.25, -3.0)) == Vec2(0.25, -3.0));
+  }
+}
+
+TEST_GROUP(EnergyIndicator){};
+
+namespace {
+// A specimen column standing on the ground, f = k x + c dx/dt of the measured displacement x,
+// which lags the target by phi / omega. Per cycle at omega, the interface injects
+// pi A^2 (k sin phi + c omega (1 - cos phi)) and the column's damping takes pi c omega A^2 out:
+// their ratio is k sin(phi) / (c omega) + 1 - cos(phi).
+struct Column {
+  double k = 1000.0, c = 3.0, omega = 50.0, dt = 1e-3;
+  double ratio(double phi) const { return k * std::sin(phi) / (c * omega) + 1.0 - std::cos(phi); }
+  double phase_for(double r) const {  // the lag that gives ratio r (bisection; ratio rises with phi here)
+    double lo = 0.0, hi = 1.0;
+    for (int i = 0; i < 60; ++i) (ratio(0.5 * (lo + hi)) < r ? lo : hi) = 0.5 * (lo + hi);
+    return 0.5 * (lo + hi);
+  }
+  // Runs `seconds`; an optional second component at omega2 with its own lag and amplitude.
+  // Returns the first tick that tripped, or -1.
+  long run(EnergyIndicator<1, 1>& e, double seconds, double amplitude, double phi, double amplitude2 = 0.0,
+           double omega2 = 0.0, double phi2 = 0.0) const {
+    e.reset();
+    const long n = std::lround(seconds / dt);
+    for (long i = 0; i < n; ++i) {
+      const double t = static_cast<double>(i) * dt;
+      const double x = amplitude * std::sin(omega * t) + amplitude2 * std::sin(omega2 * t);
+      const double v = amplitude * omega * std::cos(omega * t) + amplitude2 * omega2 * std::cos(omega2 * t);
+      const double target = amplitude * std::sin(omega * t + phi) + amplitude2 * std::sin(omega2 * t + phi2);
+      if (e.update(v1(x), v1(k * x + c * v), v1(target), v1(0.0))) return i;
+    }
+    return -1;
+  }
+  EnergyIndicator<1, 1> indicator(const EnergyIndicatorConfig& cfg) const {
+    EnergyIndicator<1, 1> e;
+    e.configure(cfg, dt, Vec1::Zero(), v1(1.0), v1(k), v1(c));
+    return e;
+  }
+};
+}  // namespace
+
+TEST(EnergyIndicator, TheWindowRatioIsTheInjectionOverTheDampingOfTheCriticalBand) {
+  const Column col;
+  const EnergyIndicatorConfig cfg;  // 0.5 s windows, ratio 1, 3 windows
+  EnergyIndicator<1, 1> e = col.indicator(cfg);
+  CHECK_TRUE(e.tune(col.omega));
+  CHECK_TRUE(e.band_limited());
+  for (double r : {0.5, 0.95, 1.05, 2.0}) {
+    const double phi = col.phase_for(r);
+    col.run(e, 1.0, 1e-3, phi);  // two windows: the second is past the filter's transient
+    DOUBLES_EQUAL(r, e.last_window_ratio(), 0.01 * r);
+  }
+}
+
+TEST(EnergyIndicator, TripsAfterTheConfirmWindowsAboveOneAndNeverBelow) {
+  const Column col;
+  const EnergyIndicatorConfig cfg;
+  EnergyIndicator<1, 1> e = col.indicator(cfg);
+  e.tune(col.omega);
+  // Damping wins by 5 %: never, over a minute.
+  LONGS_EQUAL(-1, col.run(e, 60.0, 1e-3, col.phase_for(0.95)));
+  CHECK_FALSE(e.tripped());
+  // Injection wins by 5 %: at the end of the third window (the first is bad already).
+  const long tick = col.run(e, 60.0, 1e-3, col.phase_for(1.05));
+  LONGS_EQUAL(3 * std::lround(cfg.window_s / col.dt) - 1, tick);
+  CHECK_TRUE(e.tripped());
+  CHECK_TRUE(e.update(v1(0.0), v1(0.0), v1(0.0), v1(0.0)));  // latched until reset
+  e.reset();
+  CHECK_FALSE(e.tripped());
+}
+
+TEST(EnergyIndicator, BelowTheFloorNothingCounts) {
+  const Column col;
+  EnergyIndicatorConfig cfg;
+  EnergyIndicator<1, 1> e = col.indicator(cfg);
+  e.tune(col.omega);
+  // At ratio 2 the net gain per window is pi c omega A^2 x (omega window / 2 pi) cycles: 1.9e-9 J
+  // at 1 um, just above the 1e-9 J floor; at 1 nm a millionth of that.
+  CHECK_TRUE(col.run(e, 10.0, 1e-6, col.phase_for(2.0)) >= 0);
+  LONGS_EQUAL(-1, col.run(e, 10.0, 1e-9, col.phase_for(2.0)));
+}
+
+TEST(EnergyIndicator, TheBandHidesAnotherModeThatTheWholeSpectrumWouldTripOn) {
+  // At omega the damping wins (ratio 0.9); a 3 times larger motion at omega / 2.6 gains energy
+  // (lag for ratio 3 there). Over the whole spectrum the pair injects about twice what it
+  // dissipates; in the band the second comes through at -21.6 dB and the ratio is 0.92.
+  Column col;
+  const EnergyIndicatorConfig cfg;
+  const double phi = col.phase_for(0.9);
+  Column low = col;
+  low.omega = col.omega / 2.6;
+  const double phi_low = low.phase_for(3.0);
+  EnergyIndicator<1, 1> e = col.indicator(cfg);
+  e.tune(col.omega);
+  LONGS_EQUAL(-1, col.run(e, 30.0, 1e-4, phi, 3e-4, low.omega, phi_low));
+  EnergyIndicator<1, 1> whole = col.indicator(cfg);  // untuned: the whole spectrum
+  CHECK_FALSE(whole.band_limited());
+  CHECK_TRUE(col.run(whole, 30.0, 1e-4, phi, 3e-4, low.omega, phi_low) >= 0);
+}
+
+TEST(EnergyIndicator, SettingsAreChecked) {
+  CHECK_TRUE(check(EnergyIndicatorConfig{}) == nullptr);
+  EnergyIndicatorConfig c;
+  c.band_q = 0.0;
+  STRCMP_EQUAL("energy.band_q must be finite and > 0", check(c));
+  c = {};
+  c.ratio_limit = std::nan("");
+  STRCMP_EQUAL("energy.ratio_limit must be finite and > 0", check(c));
+  c = {};
+  c.floor_J = -1.0;
+  STRCMP_EQUAL("energy.floor_J must be finite and >= 0", check(c));
+  c = {};
+  c.confirm_windows = 0;
+  STRCMP_EQUAL("energy.confirm_windows must be >= 1", check(c));
 }
 
 TEST_GROUP(Preconditions){};

@@ -31,7 +31,8 @@
 //   InstabilityDetector  high-frequency growth of command - target, in ticks       (always on)
 //   FrozenSensorMonitor  a measured displacement frozen while its command moves    (always on)
 //   DelayInterlock       the residual delay against the limit's threshold          (interlock)
-//   EnergyIndicator      energy injected by the interface against the damping's    (interlock)
+//   EnergyIndicator      energy the interface injects in the critical band against (interlock)
+//                        what the damping takes out there
 // plus the limits on the feedback (stroke, force, finiteness, staleness, the ground stream, the
 // tick's deadline). Nothing else moves the actuator. No heap, no exceptions; Scalar = float,
 // double or rths::fixed::Q (the integrator's arithmetic); the monitors work in double.
@@ -142,7 +143,7 @@ class Controller {
     model_hash_ = model::model_hash(stories, count);
     VecR interface_sign;
     for (int j = 0; j < R; ++j) interface_sign(j) = p.command_rows.row(j).dot(p.force_input.col(j)) < 0.0 ? -1.0 : 1.0;
-    energy_.configure(cfg.energy, dt_s, p.mass, p.stiffness, p.damping, interface_sign);
+    energy_.configure(cfg.energy, dt_s, p.damping, interface_sign, p.interface_stiffness, p.interface_damping);
     DelayEstimatorConfig a = cfg.actuator_estimator;
     DelayEstimatorConfig r = cfg.residual_estimator;
     a.dt_s = dt_s;
@@ -172,6 +173,7 @@ class Controller {
       last_arm_check_ = limit::check_for_arming(*artifact, model_hash_, dt_, lambda_, loop_rates());
       if (last_arm_check_ != limit::ArmCheck::ok) return ArmStatus::artifact_rejected;
       delay_interlock_.arm(artifact->trip_threshold_s());
+      energy_.tune(artifact->omega_cr_rad_s);
     }
     enter(State::armed);
     return ArmStatus::ok;
@@ -192,7 +194,7 @@ class Controller {
     }
     stale_ = 0;
     ground_underruns_ = 0;
-    energy_.reset(last_target_);
+    energy_.reset();
     envelope_.reset(VecR::Constant(cfg_.safe_position_m));  // what IDLE / ARMED held
     instability_.reset();
     frozen_sensor_.reset();
@@ -275,7 +277,8 @@ class Controller {
     return actuator_est_[i].estimate_s();
   }
   double compensated_delay_s() const { return compensator_.compensated_delay_s(); }
-  double injected_energy_J() const { return energy_.injected_J(); }
+  // The energy indicator: band-limited at the limit's omega_cr once armed with one.
+  const EnergyIndicator<N, R>& energy_indicator() const { return energy_; }
   double trip_threshold_s() const { return delay_interlock_.threshold_s(); }
   // The last command sent (the ramp included) and the envelope it was checked against.
   const CommandEnvelope<R>& envelope() const { return envelope_; }
@@ -379,7 +382,8 @@ class Controller {
       compensator_.track_delay(tau);
     }
 
-    energy_.add_interface_work(x, f, last_target_);
+    // The target and the velocity meant for now, before the step moves them on.
+    if (cfg_.interlock) energy_.update(x, f, last_target_, velocity());
 
     // Integrate: finish the step with the forces measured at the block's first tick, start the
     // next one. Whole in that tick, or in slices over target_latency_ticks + 1 ticks.
@@ -387,7 +391,6 @@ class Controller {
     if (last_slice == 0 && block_tick_ == 0) {
       sub_.correct(Scalar(in.ground_accel_mps2), to_scalar(f));
       if (!all_healthy(sub_.acceleration())) return trip(TripReason::not_finite);
-      energy_.add_dissipated(step_s_ * energy_.damping_power(velocity()));
       sub_.predict();
       if (!all_healthy(sub_.displacement()) || !all_healthy(sub_.velocity())) return trip(TripReason::not_finite);
       if (cfg_.substeps > 1) generator_.set_target(sub_.interface_targets());
@@ -430,19 +433,12 @@ class Controller {
     const int last_slice = cfg_.target_latency_ticks;
     if (block_tick_ == 0) {
       sub_.begin_step(Scalar(in.ground_accel_mps2), to_scalar(f));
-      step_dissipation_ = 0.0;
     }
     const int slices = last_slice + 1;
     const int first = block_tick_ * Sub::kStepRows / slices, end = (block_tick_ + 1) * Sub::kStepRows / slices;
     sub_.step_rows(first, end);
-    // The energy the step dissipates, v C v of the velocity it starts from, row by row with the step.
-    if (first < N) {
-      const Eigen::Matrix<double, N, 1> v = velocity();
-      for (int i = first; i < end && i < N; ++i) step_dissipation_ += energy_.damping_power_row(i, v);
-    }
     if (block_tick_ != last_slice) return true;
     if (!all_healthy(sub_.pending_acceleration())) return false;
-    energy_.add_dissipated(step_s_ * step_dissipation_);
     sub_.commit_step();
     if (!all_healthy(sub_.displacement()) || !all_healthy(sub_.velocity())) return false;
     generator_.set_target(sub_.interface_targets());
@@ -454,15 +450,10 @@ class Controller {
     for (int i = 0; i < N; ++i) v(i) = as_double(sub_.velocity()(i));
     return v;
   }
-  Eigen::Matrix<double, N, 1> displacement() const {
-    Eigen::Matrix<double, N, 1> d;
-    for (int i = 0; i < N; ++i) d(i) = as_double(sub_.displacement()(i));
-    return d;
-  }
 
   void monitor_interlock() {
     if (delay_interlock_.update(residual_delay_s())) return trip(TripReason::delay_limit);
-    if (energy_.update(displacement(), velocity())) return trip(TripReason::energy_injection);
+    if (energy_.tripped()) return trip(TripReason::energy_injection);
   }
 
   ControllerConfig cfg_{};
@@ -471,7 +462,6 @@ class Controller {
   Sub sub_;
   CommandGenerator<R, Scalar> generator_;
   int block_tick_ = 0;  // tick within the integration block, 0..substeps-1
-  double step_dissipation_ = 0.0;  // v C v of the step in progress (sliced form)
   DelayCompensator<R, Scalar> compensator_;
   DelayEstimator<HistoryCapacity> actuator_est_[R];
   DelayEstimator<HistoryCapacity> residual_est_[R];

@@ -38,6 +38,10 @@ struct SubstructureParams {
   Eigen::Matrix<double, N, R> force_input = Eigen::Matrix<double, N, R>::Zero();      // U
   Eigen::Matrix<double, R, N> command_rows = Eigen::Matrix<double, R, N>::Zero();
   Eigen::Matrix<double, N, 1> influence = Eigen::Matrix<double, N, 1>::Ones();        // r
+  // The modelled stiffness and damping of each actuator's interface story (the specimen's part
+  // the actuator drives): the energy indicator's observer of the specimen, not the integrator.
+  Eigen::Matrix<double, R, 1> interface_stiffness = Eigen::Matrix<double, R, 1>::Zero();
+  Eigen::Matrix<double, R, 1> interface_damping = Eigen::Matrix<double, R, 1>::Zero();
   double dt_s = 0.0;
   double lambda = 4.0;
 };

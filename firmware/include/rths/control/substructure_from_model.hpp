@@ -80,6 +80,8 @@ BuildResult build_substructure(const model::Story* stories, std::size_t count, d
     // Interface story: S C_P S and S K_P S enter alpha; the force enters through U = S e.
     add(p.alpha_stiffness, s.stiffness_N_per_m);
     add(p.alpha_damping, s.damping_Ns_per_m);
+    p.interface_stiffness(actuator) = s.stiffness_N_per_m;
+    p.interface_damping(actuator) = s.damping_Ns_per_m;
     if (top >= 0) p.force_input(top, actuator) = 1.0;
     if (bottom >= 0) p.force_input(bottom, actuator) = -1.0;
     if (top >= 0 && bottom >= 0) {
