@@ -41,6 +41,7 @@ Histories run_once(const EmulationRequest& req, double delay_s, double dt, doubl
   o.limit = req.limit ? &*req.limit : nullptr;
   o.scalar = req.scalar;
   o.ground = ground;
+  o.specimen = req.specimen_as_built;
   if (req.mode == EmulationMode::bus) {
     BusOptions b;
     b.rig = o;
@@ -50,7 +51,8 @@ Histories run_once(const EmulationRequest& req, double delay_s, double dt, doubl
   } else {
     h.rig = run_rig_mode(req.model.stories, o);
   }
-  h.t = h.rig.time_s, h.ag = h.rig.ground_accel_mps2;
+  h.t = h.rig.time_s;
+  h.ag = h.rig.ground_accel_mps2;
   // Reassemble every floor: numerical floors from the controller, physical ones from the specimen.
   const auto& st = req.model.stories;
   for (std::size_t k = 0; k < h.t.size(); ++k) {
@@ -72,6 +74,10 @@ EmulationResult emulate(const EmulationRequest& req) {
   const double dt = req.dt_s > 0.0 ? req.dt_s : req.model.integration.dt_s;
   const double duration = req.ground.duration_s();
   const std::size_t floors = req.model.stories.size();
+  if (!req.specimen_as_built.empty() && req.mode != EmulationMode::rig) {
+    res.error = "a specimen as built other than the model runs in rig mode only";
+    return res;
+  }
 
   // The target: the same run without delay (paper mode; the rig's integrator is the same).
   EmulationRequest ref = req;

@@ -31,6 +31,9 @@ struct EmulationRequest {
   protocol::Scaling bus_scaling{};     // bus mode: the frames' LSBs (default: rths-controller's)
   double sample_lead_s = 0.0;          // bus mode: the node samples this long before the next tick
   double divergence_factor = 10.0;     // diverged: |x| beyond this x the no-delay peak
+  // Rig mode: the specimen as built, when it differs from the model (RigOptions::specimen;
+  // empty: as modelled). The no-delay reference stays the model's.
+  std::vector<model::Story> specimen_as_built;
 };
 
 struct EmulationResult {

@@ -51,7 +51,7 @@ int run(int argc, char** argv) {
   CLI::App app{"rths-sim " + std::string(kVersion) + ": offline emulation of real-time hybrid tests"};
   app.require_subcommand(1);
   std::string model_path, excitation, out_dir, mode = "paper", compensation = "none", interlock = "on", limit_path,
-                                          scalar = "double";
+                                          scalar = "double", specimen_path;
   double scale_g = 0.0, delay = 0.0, dt = 0.0, tc = 0.0, comp_delay = -1.0, sample_lead = 0.0;
   protocol::Scaling scaling;  // bus mode: rths-controller's and rths-actuator's defaults
   // A stroke that lets an emulated divergence show; the rates of the firmware's envelope.
@@ -72,7 +72,19 @@ int run(int argc, char** argv) {
   em->add_option("--compensation", compensation, "none | poly:N (N = 0..3) | adaptive (rig and bus mode)")->capture_default_str();
   em->add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate (default: --delay-s)");
   em->add_option("--interlock", interlock, "on | off: tau_cr interlock and energy indicator (rig and bus mode)")->capture_default_str();
+  em->add_option("--specimen-as-built", specimen_path,
+                 "Rig mode: a model file of the specimen as built (the same stories and partition, other values); the "
+                 "controller and the limit keep MODEL's");
   em->add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
+  const control::ControllerConfig controller_defaults;
+  double delay_confirm = controller_defaults.delay_confirm_s, energy_ratio = controller_defaults.energy.ratio_limit;
+  em->add_option("--delay-confirm-s", delay_confirm,
+                 "The delay interlock trips after the residual delay stayed at the threshold this long (1e9: never, "
+                 "which leaves the energy indicator alone) (rig and bus mode)")
+      ->capture_default_str();
+  em->add_option("--energy-ratio-limit", energy_ratio,
+                 "The energy indicator's bad window: injected > this x dissipated in the critical band (rig and bus mode)")
+      ->capture_default_str();
   em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig and bus mode; 0: pure delay)");
   em->add_option("--stroke-limit-m", stroke, "Stroke limit of the commands and the measured displacement [m] (rig and bus mode)")
       ->capture_default_str();
@@ -125,6 +137,8 @@ int run(int argc, char** argv) {
   req.controller.compensated_delay_s = comp_delay >= 0.0 ? comp_delay : delay;
   if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
   req.controller.interlock = interlock == "on";
+  req.controller.delay_confirm_s = delay_confirm;
+  req.controller.energy.ratio_limit = energy_ratio;
   req.controller.envelope.stroke_m = stroke;
   req.controller.envelope.velocity_mps = velocity;
   req.controller.envelope.acceleration_mps2 = acceleration;
@@ -139,6 +153,12 @@ int run(int argc, char** argv) {
                                     : sim::ControllerScalar::float64;
   if (req.mode == sim::EmulationMode::bus && scalar != "double")
     throw BadInput("--scalar " + scalar + ": bus mode runs the controller in double only (float and q31.32: --mode rig)");
+  if (!specimen_path.empty()) {
+    if (req.mode != sim::EmulationMode::rig) throw BadInput("--specimen-as-built needs --mode rig");
+    req.specimen_as_built = analysis::load_model_file(specimen_path).stories;
+    if (const std::string e = sim::check_specimen_as_built(req.model.stories, req.specimen_as_built); !e.empty())
+      throw BadInput("--specimen-as-built '" + specimen_path + "': " + e);
+  }
   if (firmware && req.controller.interlock) {
     if (limit_path.empty()) throw BadInput("--interlock on needs --limit FILE (from rths-analyze limit)");
     req.limit = analysis::read_limit_file(limit_path);

@@ -33,7 +33,15 @@ struct RigOptions {
   const limit::LimitArtifact* limit = nullptr;  // required when controller.interlock
   ControllerScalar scalar = ControllerScalar::float64;
   std::function<double(double)> ground;  // ground acceleration [m/s^2] at t
+  // The specimen as built, when it is not as modelled: the same stories and partition with other
+  // values (a mass, stiffness or damping the model got wrong). Empty: the model's. The
+  // controller and its limit always use the model; only the physical stories are read from here.
+  std::vector<model::Story> specimen;
 };
+
+// Empty when `built` can stand for the specimen of `modelled` (same story count, the same
+// partition, finite values, masses > 0, stiffness and damping >= 0), else what is wrong.
+std::string check_specimen_as_built(const std::vector<model::Story>& modelled, const std::vector<model::Story>& built);
 
 struct RigRun {
   double dt_s = 0.0;

@@ -35,7 +35,7 @@ RigRun run(const std::vector<model::Story>& stories, const RigOptions& opt) {
     return out;
   }
   ctl->start();
-  Specimen specimen(stories);
+  Specimen specimen(opt.specimen.empty() ? stories : opt.specimen);
   out.physical_floors = specimen.physical_floors();
   ServoActuator act(R, opt.dt_s, opt.actuator);
   // The table reproduces its reference late too: the specimen feels ag(t - tau(t)).

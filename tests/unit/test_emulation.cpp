@@ -45,6 +45,14 @@ double envelope_rate(const sim::PaperRun& r, int floor, double t0, double t1) {
   return (n * stl - st * sl) / (n * stt - st * st);
 }
 
+// The run tripped for `reason` with every floor at most 1.5 x its no-delay peak.
+void check_tripped_in_time(const nlohmann::json& summary, const char* reason) {
+  CHECK_TRUE(summary["tripped"].get<bool>());
+  STRCMP_EQUAL(reason, summary["trip_reason"].get<std::string>().c_str());
+  for (std::size_t j = 0; j < summary["peak_abs_disp_m"].size(); ++j)
+    CHECK_TRUE(summary["peak_abs_disp_m"][j].get<double>() <= 1.5 * summary["no_delay_peak_abs_disp_m"][j].get<double>());
+}
+
 double spectral_rate(const analysis::FrameMatrices& f, double dt, int k) {
   const auto L = analysis::discrete_loop(f, dt, 4.0);
   double rho = 0.0;
@@ -134,10 +142,8 @@ TEST(RigEmulation, AgreesWithPaperModeAtSmallTimeStep) {
 }
 
 TEST(RigEmulation, InterlockNeverTripsBelowTheLimitAndTripsAboveTauCrBeforeTheResponseGrows) {
-  // Margin 1 ms: the energy indicator (the second, independent protection) cannot tell a loop
-  // whose critical mode has zeta_eq < ~0.5 % from an unstable one within seconds, and under the
-  // swept sine it fires from 5.5 ms (0.56 ms below tau_cr); docs/safety.md gives the figures.
-  const double dt = 10.0 / 2048, margin = 0.001;
+  // The whole interlock (delay limit and energy indicator) at a 0.25 ms margin.
+  const double dt = 10.0 / 2048, margin = 0.00025;
   sim::EmulationRequest req;
   req.model = paper_model(dt);
   req.mode = sim::EmulationMode::rig;
@@ -155,34 +161,85 @@ TEST(RigEmulation, InterlockNeverTripsBelowTheLimitAndTripsAboveTauCrBeforeTheRe
     }
     for (double tau : {tau_cr + 0.0005, 0.008, 0.012}) {
       req.delay_s = tau;
-      const sim::EmulationResult r = sim::emulate(req);
-      CHECK_TRUE(r.summary["tripped"].get<bool>());
-      STRCMP_EQUAL("delay_limit", r.summary["trip_reason"].get<std::string>().c_str());
-      for (std::size_t j = 0; j < 2; ++j)
-        CHECK_TRUE(r.summary["peak_abs_disp_m"][j].get<double>() <= 1.5 * r.summary["no_delay_peak_abs_disp_m"][j].get<double>());
+      check_tripped_in_time(sim::emulate(req).summary, "delay_limit");
     }
   }
 }
 
-TEST(RigEmulation, EnergyIndicatorAloneCatchesTheInstability) {
+TEST(RigEmulation, EnergyIndicatorAloneHoldsAQuarterMillisecondBelowTauCrAndTripsAboveItBeforeTheResponseGrows) {
+  // The indicator alone (the delay interlock never confirms, the envelope lets any growth
+  // through), at the paper's two time steps, under the swept sine and El Centro.
+  sim::EmulationRequest req;
+  req.mode = sim::EmulationMode::rig;
+  req.controller.envelope.stroke_m = 100.0;
+  req.controller.force_limit_N = 1e9;
+  req.controller.delay_confirm_s = 1e9;
+  req.controller.envelope.velocity_mps = 1e9;
+  req.controller.envelope.acceleration_mps2 = 1e9;
+  for (double dt : {10.0 / 2048, 2.0 / 2048}) {
+    req.model = paper_model(dt);
+    req.limit = analysis::build_limit(req.model, dt, 0.00025, 1).artifact;
+    const double tau_cr = req.limit->tau_cr_s;
+    for (int which = 0; which < 2; ++which) {
+      req.ground = which == 0 ? sim::sine_sweep(0.15, 1.0, 10.0, 0.45, dt) : el_centro();
+      req.controller.interlock = true;
+      for (double tau : {0.0, 0.002, 0.004, tau_cr - 0.0005, tau_cr - 0.00025}) {
+        req.delay_s = tau;
+        const sim::EmulationResult r = sim::emulate(req);
+        CHECK_TRUE(r.error.empty());
+        CHECK_FALSE(r.summary["tripped"].get<bool>());
+      }
+      for (double tau : {tau_cr + 0.0005, tau_cr + 0.002, 0.012}) {
+        req.delay_s = tau;
+        check_tripped_in_time(sim::emulate(req).summary, "energy_injection");
+      }
+      // ... where, unprotected, the response would grow past that bound.
+      req.controller.interlock = false;
+      req.delay_s = tau_cr + 0.002;
+      const sim::EmulationResult free = sim::emulate(req);
+      CHECK_TRUE(free.summary["peak_abs_disp_m"][1].get<double>() > 1.5 * free.summary["no_delay_peak_abs_disp_m"][1].get<double>());
+    }
+  }
+}
+
+TEST(RigEmulation, TheSpecimenAsBuiltRunsBehindTheActuatorWhileTheControllerKeepsTheModel) {
+  // A specimen with half the modelled damping: its loop's tau_cr is 3.91 ms, not the model's
+  // 6.06 ms. At 4.9 ms the rig diverges with it and stays bounded with the specimen as modelled.
   const double dt = 10.0 / 2048;
   sim::EmulationRequest req;
   req.model = paper_model(dt);
   req.mode = sim::EmulationMode::rig;
-  req.ground = el_centro();
-  req.controller.envelope.stroke_m = 10.0;
+  req.ground = sim::sine_sweep(0.15, 1.0, 10.0, 0.45, dt);
+  req.controller.interlock = false;
+  req.controller.envelope = {100.0, 1e9, 1e9};
   req.controller.force_limit_N = 1e9;
-  req.controller.delay_confirm_s = 1e9;  // the delay interlock never confirms: the indicator is alone
-  req.controller.envelope.velocity_mps = 1e9;  // ... and the envelope lets the growth through
-  req.controller.envelope.acceleration_mps2 = 1e9;
-  req.limit = analysis::build_limit(req.model, dt, 0.0005, 1).artifact;
-  req.delay_s = 0.009;
-  const sim::EmulationResult r = sim::emulate(req);
-  CHECK_TRUE(r.summary["tripped"].get<bool>());
-  STRCMP_EQUAL("energy_injection", r.summary["trip_reason"].get<std::string>().c_str());
-  // ... and it does not fire on a stable loop under the same record.
-  req.delay_s = 0.004;
-  CHECK_FALSE(sim::emulate(req).summary["tripped"].get<bool>());
+  analysis::FrameModel built = req.model;
+  built.stories[1].damping_Ns_per_m *= 0.5;
+  const double true_cr = analysis::build_limit(built, dt, 0.0, 1).artifact.tau_cr_s;
+  DOUBLES_EQUAL(0.00391, true_cr, 1e-5);
+  req.delay_s = true_cr + 0.001;
+  const nlohmann::json modelled = sim::emulate(req).summary;
+  CHECK_TRUE(modelled["peak_abs_disp_m"][1].get<double>() <= modelled["no_delay_peak_abs_disp_m"][1].get<double>());
+  req.specimen_as_built = built.stories;
+  const nlohmann::json as_built = sim::emulate(req).summary;
+  CHECK_TRUE(as_built["peak_abs_disp_m"][1].get<double>() > 10.0 * as_built["no_delay_peak_abs_disp_m"][1].get<double>());
+  // Refusals name what is wrong; bus and paper mode do not take one.
+  STRCMP_EQUAL("", sim::check_specimen_as_built(req.model.stories, built.stories).c_str());
+  std::vector<model::Story> other = built.stories;
+  other.pop_back();
+  STRCMP_EQUAL("the specimen as built has 1 stories, the model 2", sim::check_specimen_as_built(req.model.stories, other).c_str());
+  other = built.stories;
+  other[1].force_from = model::Substructure::numerical;
+  STRCMP_EQUAL("story 2 of the specimen as built is partitioned otherwise than the model's",
+               sim::check_specimen_as_built(req.model.stories, other).c_str());
+  other = built.stories;
+  other[1].damping_Ns_per_m = -1.0;
+  STRCMP_EQUAL("story 2 of the specimen as built needs a mass > 0, stiffness and damping >= 0",
+               sim::check_specimen_as_built(req.model.stories, other).c_str());
+  other[1].damping_Ns_per_m = std::nan("");
+  STRCMP_EQUAL("story 2 of the specimen as built has a non-finite value", sim::check_specimen_as_built(req.model.stories, other).c_str());
+  req.mode = sim::EmulationMode::bus;
+  STRCMP_EQUAL("a specimen as built other than the model runs in rig mode only", sim::emulate(req).error.c_str());
 }
 
 TEST(RigEmulation, FloatControllerTracksDouble) {

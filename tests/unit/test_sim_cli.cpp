@@ -68,4 +68,23 @@ TEST(SimCli, BadInputsAreNamedAndExit2) {
   LONGS_EQUAL(2, r.code);
   STRCMP_CONTAINS("poly:7", r.output.c_str());
   CHECK_FALSE(std::filesystem::exists(dir + "/run"));
+  // The monitors' settings are the controller's to check.
+  r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0 --mode rig --interlock off --energy-ratio-limit -1 --out '" +
+          dir + "/run'");
+  LONGS_EQUAL(2, r.code);
+  STRCMP_CONTAINS("energy.ratio_limit must be finite and > 0", r.output.c_str());
+  // The specimen as built: rig mode only, and the model's stories and partition.
+  r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0 --specimen-as-built '" + kModel + "' --out '" + dir + "/run'");
+  LONGS_EQUAL(2, r.code);
+  STRCMP_CONTAINS("--specimen-as-built needs --mode rig", r.output.c_str());
+  std::ofstream three(dir + "/three.toml");
+  three << "[integration]\nlambda = 4.0\ndt_s = 0.0048828125\n";
+  for (const char* part : {"numerical", "physical", "physical"})
+    three << "[[story]]\nmass_kg = 1.0\nfrequency_hz = 5.0\ndamping_ratio = 0.044\nsubstructure = \"" << part << "\"\n";
+  three.close();
+  r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0 --mode rig --interlock off --specimen-as-built '" + dir +
+          "/three.toml' --out '" + dir + "/run'");
+  LONGS_EQUAL(2, r.code);
+  STRCMP_CONTAINS("three.toml': the specimen as built has 3 stories, the model 2", r.output.c_str());
+  CHECK_FALSE(std::filesystem::exists(dir + "/run"));
 }
