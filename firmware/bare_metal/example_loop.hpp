@@ -36,10 +36,11 @@ inline constexpr double kStoryDamping = 2.7646;    // N s/m
 inline constexpr int kTicks = 4 * 2048;  // 4 s of the record
 inline constexpr int kPrintEvery = 32;
 
-// Writes decimal integers without the C library's formatted output (which may allocate).
+// Writes decimal integers without the C library's formatted output (which may allocate). Each
+// call appends and returns the writer, so a line reads w.text("x ").integer(1).line().
 class LineWriter {
  public:
-  void integer(std::int64_t v) {
+  LineWriter& integer(std::int64_t v) {
     char tmp[24];
     int n = 0;
     const bool neg = v < 0;
@@ -50,9 +51,11 @@ class LineWriter {
     } while (u != 0);
     if (neg) put('-');
     while (n > 0) put(tmp[--n]);
+    return *this;
   }
-  void text(const char* s) {
+  LineWriter& text(const char* s) {
     while (*s) put(*s++);
+    return *this;
   }
   const char* line() {
     buf_[len_] = '\0';
@@ -179,22 +182,24 @@ int run_example(ExampleStorage<Scalar>& s, Emit emit, const ExampleLoop& loop) {
   control::ControllerConfig cc;
   cc.substeps = loop.substeps;
   cc.target_latency_ticks = loop.target_latency_ticks;
-  w.text("loop: substeps "), w.integer(loop.substeps), w.text(" target_latency_ticks "), w.integer(loop.target_latency_ticks);
-  emit(w.line());
+  emit(w.text("loop: substeps ").integer(loop.substeps).text(" target_latency_ticks ").integer(loop.target_latency_ticks).line());
   if (node.controller().configure(stories, 2, kDt, 4.0, cc) != control::ConfigureStatus::ok) {
     emit("error: the controller refused the model");
     return 2;
   }
   const control::ArmStatus armed = node.controller().arm(loop.limit);
   if (armed != control::ArmStatus::ok) {
-    w.text("error: refused to arm: "), w.text(control::describe(armed)), w.text(": "),
-        w.text(limit::describe(node.controller().last_arm_check()));
-    emit(w.line());
+    emit(w.text("error: refused to arm: ")
+             .text(control::describe(armed))
+             .text(": ")
+             .text(limit::describe(node.controller().last_arm_check()))
+             .line());
     return 3;
   }
-  w.text("armed: limit artifact accepted, trip threshold "), w.integer(std::llround(node.controller().trip_threshold_s() * 1e9)),
-      w.text(" ns");
-  emit(w.line());
+  emit(w.text("armed: limit artifact accepted, trip threshold ")
+           .integer(std::llround(node.controller().trip_threshold_s() * 1e9))
+           .text(" ns")
+           .line());
   if (!node.controller().start()) {
     emit("error: the controller did not start");
     return 2;
@@ -208,15 +213,25 @@ int run_example(ExampleStorage<Scalar>& s, Emit emit, const ExampleLoop& loop) {
     const double x1 = control::as_double(node.controller().substructure().displacement()(0));
     peak = std::fabs(x1) > peak ? std::fabs(x1) : peak;
     if (t % kPrintEvery == 0) {
-      w.integer(t), w.text(" "), w.integer(std::llround(x1 * 1e9)), w.text(" "), w.integer(std::llround(out.command_m(0) * 1e9)),
-          w.text(" "), w.integer(std::llround(rig.force() * 1e3));
-      emit(w.line());
+      emit(w.integer(t)
+               .text(" ")
+               .integer(std::llround(x1 * 1e9))
+               .text(" ")
+               .integer(std::llround(out.command_m(0) * 1e9))
+               .text(" ")
+               .integer(std::llround(rig.force() * 1e3))
+               .line());
     }
   }
-  w.text("summary state "), w.text(control::to_string(node.controller().state())), w.text(" peak_x1_nm "),
-      w.integer(std::llround(peak * 1e9)), w.text(" feedback_lost "), w.integer(node.feedback_sequence().lost_frames),
-      w.text(" send_failures "), w.integer(node.counters().send_failures);
-  emit(w.line());
+  emit(w.text("summary state ")
+           .text(control::to_string(node.controller().state()))
+           .text(" peak_x1_nm ")
+           .integer(std::llround(peak * 1e9))
+           .text(" feedback_lost ")
+           .integer(node.feedback_sequence().lost_frames)
+           .text(" send_failures ")
+           .integer(node.counters().send_failures)
+           .line());
   return node.controller().state() == control::State::running ? 0 : 1;
 }
 

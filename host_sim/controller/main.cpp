@@ -265,7 +265,10 @@ int run_node(const Settings& s) {
     }
     lateness.record(info.lateness_ns);
     ++run_ticks;
-    if (info.missed_periods > 0) ++late_ticks, missed += info.missed_periods;
+    if (info.missed_periods > 0) {
+      ++late_ticks;
+      missed += info.missed_periods;
+    }
     if (out.state == control::State::running) peak_residual_s = std::max(peak_residual_s, ctl.residual_delay_s());
     history.push_back({ctl.time_s(), control::as_double(ctl.substructure().displacement()(0)), out.command_m(0),
                        static_cast<double>(static_cast<int>(out.state)), source.last()});

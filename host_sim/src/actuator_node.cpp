@@ -195,9 +195,13 @@ void ActuatorNode::on_command(const protocol::Command& cmd, double t) {
   measure(t_phys_, x, f);
   if (!stuck_ && run_started_ && cfg_.faults.stuck_at_s >= 0.0 && run_time(t) >= cfg_.faults.stuck_at_s) {
     stuck_ = true;
-    stuck_x_ = x, stuck_f_ = f;
+    stuck_x_ = x;
+    stuck_f_ = f;
   }
-  if (stuck_) x = stuck_x_, f = stuck_f_;
+  if (stuck_) {
+    x = stuck_x_;
+    f = stuck_f_;
+  }
   const double rt = run_time(t);
   if (run_started_ && cfg_.faults.force_offset_at_s >= 0.0 && rt >= cfg_.faults.force_offset_at_s)
     f.array() += cfg_.faults.force_offset_N;
@@ -208,8 +212,16 @@ void ActuatorNode::on_command(const protocol::Command& cmd, double t) {
   // flag (a non-finite value cannot be encoded), and let the controller decide (node_fault).
   bool sensor_fault = false;
   for (int j = 0; j < r_; ++j) {
-    if (!std::isfinite(x(j))) x(j) = 0.0, faults_ |= protocol::node_fault::kDisplacementSensor, sensor_fault = true;
-    if (!std::isfinite(f(j))) f(j) = 0.0, faults_ |= protocol::node_fault::kForceSensor, sensor_fault = true;
+    if (!std::isfinite(x(j))) {
+      x(j) = 0.0;
+      faults_ |= protocol::node_fault::kDisplacementSensor;
+      sensor_fault = true;
+    }
+    if (!std::isfinite(f(j))) {
+      f(j) = 0.0;
+      faults_ |= protocol::node_fault::kForceSensor;
+      sensor_fault = true;
+    }
   }
   if (sensor_fault) {
     ++counters_.sensor_faults;

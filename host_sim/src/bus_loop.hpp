@@ -12,7 +12,8 @@
 //   2. the controller ticks: it reads the feedback that has arrived (none if the node's answer
 //      is late), runs the controller on it and sends command k; at finish_tick (the duration)
 //      the record ends (Controller::finish()) and the ramp home follows;
-//   3. the record takes tick k: the controller's state, the feedback it has (FeedbackTap) and
+//   3. the record takes tick k: the controller's state, the feedback it was given
+//      (ControllerNode::last_input(): the values the frames brought, as decoded) and
 //      the specimen as the node has integrated it (to t_k - sample_lead_s when nothing is late);
 //   4. command k is delivered at t_k + latency (+ jitter), never before the previous one (CAN
 //      keeps the order); a delivery at or after t_{k+1} is a late answer.
@@ -20,7 +21,7 @@
 // handles the commands still under way and the controller ticks once more, unrecorded, to read
 // the node's last answers: then every frame sent has been received or is counted as pending.
 // Costs per tick: the controller's tick, one command and one feedback frame (two encodes, two
-// decodes, plus one decode in the tap), the specimen's RK4 steps (specimen_rk4_steps per tick), and the
+// decodes), the specimen's RK4 steps (specimen_rk4_steps per tick), and the
 // record's vectors (one heap allocation each, as in rig mode).
 //
 // Internal to rths_sim but for the tests: the instantiations of every size are compiled once,
@@ -38,7 +39,6 @@
 #include "actuator_node.hpp"
 #include "bus_emulator.hpp"
 #include "controller_refusal.hpp"
-#include "feedback_tap.hpp"
 #include "loop_size.hpp"
 #include "rths/control/controller_node.hpp"
 #include "rths/hal/loopback_can.hpp"
@@ -84,7 +84,6 @@ class BusLoop {
   RigOptions rig_;
   protocol::Config protocol_;
   Bus bus_;
-  FeedbackTap tap_;
   std::unique_ptr<Node> controller_;  // large (histories): on the heap
   std::unique_ptr<ActuatorNode> node_;
   std::string error_;
@@ -94,7 +93,7 @@ class BusLoop {
 
 template <int N, int R>
 BusLoop<N, R>::BusLoop(const std::vector<model::Story>& stories, const BusOptions& options)
-    : rig_(options.rig), protocol_(protocol_of(options)), tap_(bus_.controller_side(), protocol_) {
+    : rig_(options.rig), protocol_(protocol_of(options)) {
   if (rig_.scalar != ControllerScalar::float64) {
     error_ = "bus mode runs the controller in double only (float and q31.32: rig mode)";
     return;
@@ -120,7 +119,7 @@ BusLoop<N, R>::BusLoop(const std::vector<model::Story>& stories, const BusOption
     error_ = "actuator node: " + e;
     return;
   }
-  controller_ = std::make_unique<Node>(tap_, protocol_, rig_.dt_s);
+  controller_ = std::make_unique<Node>(bus_.controller_side(), protocol_, rig_.dt_s);
   auto& ctl = controller_->controller();
   const control::ConfigureStatus cs = ctl.configure(stories.data(), stories.size(), rig_.dt_s, rig_.lambda, rig_.controller);
   if (cs != control::ConfigureStatus::ok) {
@@ -185,8 +184,8 @@ RigRun BusLoop<N, R>::run(const BusLoopFaults& f) {
     out.physical_m.push_back(node_->specimen().displacement());
     out.target_m.push_back(ctl.last_target());
     out.command_m.push_back(o.command_m);
-    out.measured_m.push_back(tap_.displacement_m());
-    out.force_N.push_back(tap_.force_N());
+    out.measured_m.push_back(controller_->last_input().measured_displacement_m);
+    out.force_N.push_back(controller_->last_input().measured_force_N);
     out.residual_delay_s.push_back(ctl.residual_delay_s());
 
     const double d = std::max(last_delivery, t + f.latency_s + (f.jitter_s > 0.0 ? jitter(rng) : 0.0));

@@ -89,6 +89,9 @@ class ControllerNode {
   // whether the last tick had one (for command-to-feedback latency statistics).
   std::uint64_t last_feedback_timestamp_ns() const { return last_feedback_ns_; }
   bool last_tick_had_feedback() const { return input_.feedback_fresh; }
+  // What the last tick gave the controller: the newest decoded feedback per actuator (a frame
+  // whose counter repeats is ignored), the ground sample, the tick's duration.
+  const TickInput<R>& last_input() const { return input_; }
 
   // Precondition: `ground` is the same source for the whole run (it is read in tick order).
   TickOutput<R> tick(GroundSource& ground, double last_tick_duration_s) {
