@@ -26,16 +26,18 @@ EXPECTED = {
     "bus_off": ("TRIPPED", "bus_off"),
     "stuck": ("TRIPPED", "frozen_sensor"),
     "velocity": ("TRIPPED", "velocity_limit"),
+    "acceleration": ("TRIPPED", "acceleration_limit"),
     "chatter": ("TRIPPED", "instability"),
     "chatter_interlock": ("TRIPPED", "instability"),
     "chatter16": ("TRIPPED", "instability"),
 }
 # The controller's command envelope at its defaults (firmware command_envelope.hpp), the
-# velocity case's own limit, the tick, and the no-delay peak of the floor the command drives
+# velocity and acceleration cases' own limits, the tick, and the no-delay peak of the floor the command drives
 # (paper mode, El Centro 0.5 g: rths-sim emulate examples/paper_2dof.toml --mode paper --delay-s 0
 # --dt 0.00048828125 ...: 0.02838 m).
 VELOCITY_MPS = {"velocity": 0.3}
-DEFAULT_VELOCITY_MPS, ACCELERATION_MPS2, STROKE_M, DT = 1.0, 200.0, 0.1, 1.0 / 2048
+ACCELERATION_MPS2 = {"acceleration": 2.0}
+DEFAULT_VELOCITY_MPS, DEFAULT_ACCELERATION_MPS2, STROKE_M, DT = 1.0, 200.0, 0.1, 1.0 / 2048
 NO_DELAY_PEAK_M = 0.02838
 
 
@@ -50,11 +52,12 @@ def check_envelope(check, case, out):
     """Every command sent stayed within the stroke, the velocity and the acceleration limit."""
     c = commands(f"{out}/{case}.history.csv")
     v = VELOCITY_MPS.get(case, DEFAULT_VELOCITY_MPS)
+    acc = ACCELERATION_MPS2.get(case, DEFAULT_ACCELERATION_MPS2)
     worst_v = max(abs(c[i] - c[i - 1]) for i in range(1, len(c))) / DT
     worst_a = max(abs(c[i] - 2 * c[i - 1] + c[i - 2]) for i in range(2, len(c))) / DT**2
-    check(max(map(abs, c)) <= STROKE_M and worst_v <= v * (1 + 1e-6) + 1e-6 and worst_a <= ACCELERATION_MPS2 * (1 + 1e-6) + 1e-2,
+    check(max(map(abs, c)) <= STROKE_M and worst_v <= v * (1 + 1e-6) + 1e-6 and worst_a <= acc * (1 + 1e-6) + 1e-2,
           f"{len(c)} commands inside the envelope: |c| <= {max(map(abs, c)):.4g} m, rate <= {worst_v:.4g} m/s (limit {v}), "
-          f"acceleration <= {worst_a:.4g} m/s^2 (limit {ACCELERATION_MPS2})")
+          f"acceleration <= {worst_a:.4g} m/s^2 (limit {acc})")
     return c
 DROP_RATES = {"drop1": 0.01, "drop5": 0.05, "drop20": 0.20}
 
@@ -132,7 +135,7 @@ def main():
             t = ctl.get("trip_time_s") or 0.0
             check(1.1 <= t < 1.5, f"tripped {t:.3f} s into the run: the sensor froze at 1.0 s, the monitor's window is 0.1 s")
             check_envelope(check, case, a.out)
-        elif case == "velocity":
+        elif case in ("velocity", "acceleration"):
             check_envelope(check, case, a.out)
         elif case in ("chatter", "chatter_interlock", "chatter16"):
             t = ctl.get("trip_time_s") or 0.0

@@ -30,6 +30,7 @@ cases=(
   "bus_off|0.002||"
   "stuck|0.002|--stuck-at 1.0|"
   "velocity|0.002||--velocity-limit-mps 0.3"
+  "acceleration|0.002||--acceleration-limit-mps2 2"
   "chatter|0.008||--compensation poly:3 --compensated-delay-s 0.008"
   "chatter_interlock|0.008||--compensation poly:3 --compensated-delay-s 0.008 --interlock on --limit \$RTHS_HIL_FILES/limit.json"
   "chatter16|0.016||--compensation poly:2 --compensated-delay-s 0.016"

@@ -216,22 +216,19 @@ TEST(ControllerStates, StaleFeedbackTrips) {
     last = o.command_m(0);
   }
   // ... until the watchdog fires: the trip tick is the ramp's first step, from the last command sent
-  // (braking at the acceleration limit), or from the position measured last if that is closer to safe.
+  // (braking at the acceleration limit), whatever the position measured last.
   const double v0 = (last - before_last) / kDt;
   const TickOutput<1> out = f->ctl.tick(silent);
   CHECK_TRUE(out.state == State::tripped);
   expect_trip(*f, TripReason::stale_feedback);
+  CHECK_TRUE(held != last);  // the actuator lags its command: a ramp from `held` would step
   const double a = f->cfg.envelope.acceleration_mps2, T = f->cfg.ramp_time_s;
-  if (std::abs(held) < std::abs(last)) {
-    DOUBLES_EQUAL(held * (1 - 0.5 * (1 - std::cos(M_PI * kDt / T))), out.command_m(0), 1e-12);
-  } else {
-    const double tb = std::abs(v0) / a;  // braking time; then the half cosine from where it stopped
-    const double stop = last + 0.5 * v0 * tb;
-    const double expected = kDt < tb ? last + v0 * kDt - std::copysign(0.5 * a * kDt * kDt, v0)
-                                     : stop * (1 - 0.5 * (1 - std::cos(M_PI * (kDt - tb) / T)));
-    DOUBLES_EQUAL(expected, out.command_m(0), 1e-12);
-    expect_smooth_ramp(*f, last, out.command_m(0));
-  }
+  const double tb = std::abs(v0) / a;  // braking time; then the half cosine from where it stopped
+  const double stop = last + 0.5 * v0 * tb;
+  const double expected = kDt < tb ? last + v0 * kDt - std::copysign(0.5 * a * kDt * kDt, v0)
+                                   : stop * (1 - 0.5 * (1 - std::cos(M_PI * (kDt - tb) / T)));
+  DOUBLES_EQUAL(expected, out.command_m(0), 1e-12);
+  expect_smooth_ramp(*f, last, out.command_m(0));
 }
 
 TEST(ControllerStates, ConfigureRefusesEveryBadSettingNamesItAndChangesNothing) {

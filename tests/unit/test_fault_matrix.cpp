@@ -347,3 +347,24 @@ TEST(FaultMatrix, ACommandFasterThanTheVelocityLimitIsNotSentAndTrips) {
   check_commands_inside(l, e);
   test::check_every_frame_accounted(l);
 }
+
+TEST(FaultMatrix, ACommandAcceleratingBeyondTheLimitIsNotSentAndTrips) {
+  // The whole run, the ramp home after the record included, stays inside the default envelope.
+  Loop free_run(two_ms(), 4.0);
+  free_run.run();
+  check_commands_inside(free_run, control::CommandEnvelopeConfig{});
+  const auto accel = [&](std::size_t k) {
+    return std::abs(free_run.command[k] - 2.0 * free_run.command[k - 1] + free_run.command[k - 2]) / (kLoopDt * kLoopDt);
+  };
+  const double limit = 2.0;  // m/s^2: El Centro's commands exceed it from 1.25 s on
+  std::size_t first = 2;
+  while (first < free_run.command.size() && accel(first) <= limit) ++first;
+  CHECK_TRUE(first < free_run.command.size());
+  Loop l(two_ms(), 4.0, false, nullptr, [](control::ControllerConfig& c) { c.envelope.acceleration_mps2 = 2.0; });
+  l.run();
+  check_trip(l, "acceleration_limit", static_cast<double>(first + 1) * kLoopDt, 0.5 * kLoopDt);  // 1.248 s
+  control::CommandEnvelopeConfig e;
+  e.acceleration_mps2 = limit;
+  check_commands_inside(l, e);
+  test::check_every_frame_accounted(l);
+}

@@ -320,22 +320,16 @@ class Controller {
     if (s != state_) ++transitions_;
     state_ = s;
   }
-  // The ramp home starts from the last command sent, moving as it moved, or from the measured
-  // position (at rest) where that is closer to safe: a position the actuator is already at.
+  // The ramp home starts from the last command sent, moving as it moved: the command never
+  // steps, not even to where the actuator is measured (that step would be the servo's whole
+  // following error at once, beyond the envelope's acceleration limit).
   void begin_ramp() {
     const CommandEnvelopeConfig& env = cfg_.envelope;
     const VecR& sent = envelope_.last_sent();
     const VecR rate = envelope_.last_velocity();
-    const VecR& measured = feedback_.measured_displacement_m;
-    const double safe = cfg_.safe_position_m;
     ramp_duration_s_ = 0.0;
     for (int i = 0; i < R; ++i) {
-      const bool from_measured = std::isfinite(measured(i)) && std::abs(measured(i) - safe) < std::abs(sent(i) - safe);
-      if (from_measured) {
-        ramp_[i].begin(measured(i), 0.0, safe, cfg_.ramp_time_s, env.velocity_mps, env.acceleration_mps2);
-      } else {
-        ramp_[i].begin(sent(i), rate(i), safe, cfg_.ramp_time_s, env.velocity_mps, env.acceleration_mps2);
-      }
+      ramp_[i].begin(sent(i), rate(i), cfg_.safe_position_m, cfg_.ramp_time_s, env.velocity_mps, env.acceleration_mps2);
       ramp_duration_s_ = std::max(ramp_duration_s_, ramp_[i].duration_s());
     }
     ramp_elapsed_s_ = 0.0;
