@@ -348,7 +348,7 @@ std::string limit_to_header(const limit::LimitArtifact& a, std::string_view mode
   return out.str();
 }
 
-void write_file_atomically(const std::string& path, std::string_view content) {
+std::string write_temporary_beside(const std::string& path, std::string_view content) {
   // Same directory as the target, so rename() stays within one file system and is atomic.
   static std::atomic<unsigned> counter{0};
   std::string tmp;
@@ -387,7 +387,16 @@ void write_file_atomically(const std::string& path, std::string_view content) {
   const int fd_to_close = fd;
   fd = -1;
   if (::close(fd_to_close) != 0) fail("closing temporary file");
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail("renaming temporary file");
+  return tmp;
+}
+
+void write_file_atomically(const std::string& path, std::string_view content) {
+  const std::string tmp = write_temporary_beside(path, content);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot write '" + path + "': renaming temporary file: " + std::strerror(err));
+  }
 }
 
 }  // namespace rths::analysis

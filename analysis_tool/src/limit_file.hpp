@@ -59,6 +59,12 @@ std::string limit_to_header(const limit::LimitArtifact& artifact, std::string_vi
 // Replaces path with content so that readers see either the old file or the complete new one:
 // writes a temporary file in the same directory, flushes it to disk, then renames it over
 // path. On failure the temporary file is removed and std::runtime_error names the path.
+// Several files that belong together: write_file_set (output_dir.hpp).
 void write_file_atomically(const std::string& path, std::string_view content);
+
+// The first half of that: content in a new temporary file beside path (created exclusively,
+// flushed to disk), whose name it returns; the caller renames or removes it. On failure nothing
+// is left and std::runtime_error names the path.
+std::string write_temporary_beside(const std::string& path, std::string_view content);
 
 }  // namespace rths::analysis

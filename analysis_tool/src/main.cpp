@@ -262,11 +262,9 @@ int run(int argc, char** argv) {
         const auto parent = std::filesystem::path(p).parent_path();
         if (!parent.empty()) std::filesystem::create_directories(parent);
       }
-      write_file_atomically(limit_out, json_text);
-      write_file_atomically(header_out, header_text);
+      // One set: a failure leaves both files as they were, and two runs never mix their halves.
+      write_file_set({{limit_out, json_text}, {header_out, header_text}});
     } catch (const std::exception& e) {
-      std::error_code ec;
-      std::filesystem::remove(limit_out, ec);  // never leave one without the other
       throw WriteFailed(e.what());
     }
     const auto& a = b.artifact;

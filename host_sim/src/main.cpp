@@ -28,6 +28,10 @@ using namespace rths;
 struct BadInput : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+// An output that could not be written (exit 3); the files of the run are a set: none changed.
+struct WriteFailed : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 std::string plot_script(const sim::EmulationRequest& req, std::size_t floors) {
   std::string s = "set terminal pngcairo noenhanced size 1100,600 font ',10'\nset output 'displacement.png'\n"
@@ -169,9 +173,13 @@ int run(int argc, char** argv) {
     const bool arm = r.error.rfind("refused to arm", 0) == 0 && !limit_path.empty();
     throw BadInput(arm ? "limit file '" + limit_path + "': " + r.error : r.error);
   }
-  analysis::write_outputs(out_dir, {{"history.csv", r.csv},
-                                    {"summary.json", r.summary.dump(2) + "\n"},
-                                    {"displacement.gp", plot_script(req, req.model.stories.size())}});
+  try {
+    analysis::write_outputs(out_dir, {{"history.csv", r.csv},
+                                      {"summary.json", r.summary.dump(2) + "\n"},
+                                      {"displacement.gp", plot_script(req, req.model.stories.size())}});
+  } catch (const std::runtime_error& e) {
+    throw WriteFailed(e.what());
+  }
   if (analysis::gnuplot_available()) analysis::run_gnuplot(out_dir, "displacement.gp");
   if (json) {
     std::cout << r.summary.dump(2) << "\n";
@@ -206,6 +214,8 @@ int main(int argc, char** argv) {
     return report(e, 2);
   } catch (const BadInput& e) {
     return report(e, 2);
+  } catch (const WriteFailed& e) {
+    return report(e, 3);
   } catch (const std::invalid_argument& e) {
     return report(e, 2);
   } catch (const std::exception& e) {

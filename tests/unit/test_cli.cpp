@@ -424,6 +424,28 @@ TEST(Cli, LimitUnwritableOutputExits3) {
     STRCMP_EQUAL("taken ", joined(listing(dir)).c_str());
     CHECK(fs::is_empty(dir + "/taken"));
   }
+  {
+    // Issue 16: a failed run leaves the user's existing artifact and header as they were (it used
+    // to delete the JSON it had replaced).
+    const Run ok = tool({"limit", kPaper, "--margin-s", "0.0005", "--out", dir + "/keep.json"});
+    CHECK_EXIT(0, ok);
+    const std::string json_before = read_file(dir + "/keep.json"), header_before = read_file(dir + "/keep.hpp");
+    const Run r = tool({"limit", kPaper, "--margin-s", "0.001", "--out", dir + "/keep.json", "--header", dir + "/taken"});
+    CHECK_EXIT(3, r);
+    STRCMP_EQUAL(json_before.c_str(), read_file(dir + "/keep.json").c_str());
+    STRCMP_EQUAL(header_before.c_str(), read_file(dir + "/keep.hpp").c_str());
+    STRCMP_EQUAL("keep.hpp keep.json taken ", joined(listing(dir)).c_str());
+  }
+}
+
+TEST(Cli, LocusWritesItsFilesAsOneSet) {
+  // Issue 16: with damping.csv taken by a directory, no file of the run may appear.
+  const std::string out = dir + "/locus";
+  fs::create_directories(out + "/damping.csv");
+  const Run r = tool({"locus", kPaper, "--out", out, "--steps", "5"});
+  CHECK_EXIT(3, r);
+  STRCMP_CONTAINS("damping.csv", r.err.c_str());
+  STRCMP_EQUAL("damping.csv ", joined(listing(out)).c_str());
 }
 
 // --- locus --------------------------------------------------------------------------------------

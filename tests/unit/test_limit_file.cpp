@@ -1,6 +1,9 @@
 // The limit artifact's JSON and C++ header forms (analysis_tool/src/limit_file.*): keys, exact
 // round trips of every double, the errors that name the key or path, atomic writes, and a generated
 // header that compiles to the same artifact.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -13,6 +16,7 @@
 
 #include "limit_artifact_samples.hpp"
 #include "limit_file.hpp"
+#include "output_dir.hpp"
 #include "test_files.hpp"
 #include "paths.hpp"
 
@@ -246,6 +250,49 @@ TEST(LimitFile, FileErrorsNameThePathAndKey) {
   const std::string key_message = limit_error([&] { rths::analysis::read_limit_file(typed); });
   CHECK_TRUE(contains(key_message, typed));
   CHECK_TRUE(contains(key_message, "'dt_s'"));
+}
+
+TEST(LimitFile, AFileSetIsWrittenWholeOrNotAtAllAndTwoWritersNeverMix) {
+  const TempDir dir;
+  const std::string a = dir.file("a.json"), b = dir.file("b.hpp"), c = dir.file("c.csv");
+  rths::analysis::write_file_set({{a, "old a"}, {b, "old b"}});
+  // The third target is a directory: the set is refused before anything is replaced.
+  fs::create_directory(c);
+  try {
+    rths::analysis::write_file_set({{a, "new a"}, {b, "new b"}, {c, "new c"}});
+    FAIL("expected std::runtime_error");
+  } catch (const std::runtime_error& e) {
+    CHECK_TRUE(contains(e.what(), c));
+  }
+  STRCMP_EQUAL("old a", read_file(a).c_str());
+  STRCMP_EQUAL("old b", read_file(b).c_str());
+  LONGS_EQUAL(3, std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()));  // no temporaries, no links
+  fs::remove(c);
+  // Two processes writing the same pair, 50 sets each (two `limit` runs on one --out): every
+  // pair read afterwards is one writer's.
+  for (int trial = 0; trial < 20; ++trial) {
+    pid_t writers[2];
+    for (int w = 0; w < 2; ++w) {
+      writers[w] = ::fork();
+      if (writers[w] == 0) {
+        const std::string tag = w == 0 ? "one" : "two";
+        try {
+          for (int i = 0; i < 50; ++i) rths::analysis::write_file_set({{a, tag + " a"}, {b, tag + " b"}});
+        } catch (...) {
+          ::_exit(1);
+        }
+        ::_exit(0);
+      }
+    }
+    for (pid_t pid : writers) {
+      int status = -1;
+      ::waitpid(pid, &status, 0);
+      CHECK_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    }
+    const std::string ra = read_file(a), rb = read_file(b);
+    STRCMP_EQUAL(ra.substr(0, 3).c_str(), rb.substr(0, 3).c_str());
+  }
+  LONGS_EQUAL(2, std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()));
 }
 
 TEST(LimitFile, AtomicWriteFailureNamesThePath) {

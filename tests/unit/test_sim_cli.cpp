@@ -46,6 +46,19 @@ TEST(SimCli, PaperModeWritesHistorySummaryAndPlot) {
   CHECK_TRUE(std::filesystem::exists(dir + "/run/displacement.gp"));
 }
 
+TEST(SimCli, AnOutputThatCannotBeWrittenExits3AndWritesNothing) {
+  // Issue 16: it exited 1 and left history.csv.
+  std::filesystem::create_directories(dir + "/run/summary.json");
+  const Result r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.002 --out '" + dir + "/run'");
+  LONGS_EQUAL(3, r.code);
+  STRCMP_CONTAINS("summary.json", r.output.c_str());
+  CHECK_FALSE(std::filesystem::exists(dir + "/run/history.csv"));
+  CHECK_FALSE(std::filesystem::exists(dir + "/run/displacement.gp"));
+  const Result p = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.002 --out /proc/rths-sim");
+  LONGS_EQUAL(3, p.code);
+  STRCMP_CONTAINS("/proc/rths-sim", p.output.c_str());
+}
+
 TEST(SimCli, RigModeWithTheInterlockNeedsALimit) {
   const Result r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.002 --mode rig --out '" + dir + "/run'");
   LONGS_EQUAL(2, r.code);
