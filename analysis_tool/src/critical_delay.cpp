@@ -3,50 +3,79 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 namespace rths::analysis {
 namespace {
 
-// T(sigma, tau) = P + h U R and its derivative in sigma, for Newton on det T.
+// T(x, tau) = P + h U R in the local variable x, and its derivative in x, for Newton on det T.
 struct TMatrices {
-  Eigen::MatrixXcd T, dT_dsigma;
+  Eigen::MatrixXcd T, dT_dx;
 };
 
-TMatrices characteristic(const LoopModel& L, const DelayModel& d, cd sigma, double tau) {
-  const DelayValue h = evaluate_delay(d, sigma, tau);
+// h at x and dh/dx (dh/dsigma times dsigma/dx = 1 or dt).
+DelayValue local_delay(const LoopModel& L, const DelayModel& d, cd x, double tau) {
+  DelayValue h = evaluate_delay(d, from_local(L, x), tau);
+  if (L.domain == Domain::discrete) h.dh_dsigma *= L.dt_s;
+  return h;
+}
+
+TMatrices characteristic(const LoopModel& L, const DelayModel& d, cd x, double tau) {
+  const DelayValue h = local_delay(L, d, x, tau);
   const Eigen::MatrixXcd U = L.U.cast<cd>();
-  const Eigen::MatrixXcd R = eval_R(L, sigma);
-  const Eigen::MatrixXcd UR = U * R;
+  const Eigen::MatrixXcd UR = U * (L.R0.cast<cd>() + x * L.R1.cast<cd>());
   TMatrices t;
-  t.T = eval_P(L, sigma) + h.h * UR;
-  t.dT_dsigma = L.P1.cast<cd>() + (2.0 * sigma) * L.P2.cast<cd>() + h.dh_dsigma * UR +
-                h.h * (U * L.R1.cast<cd>());
+  t.T = L.P0.cast<cd>() + x * L.P1.cast<cd>() + (x * x) * L.P2.cast<cd>() + h.h * UR;
+  t.dT_dx = L.P1.cast<cd>() + (2.0 * x) * L.P2.cast<cd>() + h.dh_dsigma * UR + h.h * (U * L.R1.cast<cd>());
   return t;
 }
 
-// Scale of the pole positions: the largest natural frequency (continuous) or 1 (discrete).
+// Scale of the pole positions in x: the largest undelayed pole.
 double pole_scale(const LoopModel& L) {
-  if (L.domain == Domain::discrete) return 1.0;
   double s = 0.0;
-  for (const cd& p : undelayed_poles(L)) s = std::max(s, std::abs(p));
+  for (const cd& p : undelayed_local_poles(L)) s = std::max(s, std::abs(p));
   return std::max(s, 1e-12);
 }
 
-// Newton on det T(., tau): sigma <- sigma - 1 / tr(T^{-1} dT/dsigma).
-bool newton_root(const LoopModel& L, const DelayModel& d, cd& sigma, double tau, double scale) {
+// Newton on det T(., tau): x <- x - 1 / tr(T^{-1} dT/dx).
+bool newton_root(const LoopModel& L, const DelayModel& d, cd& x, double tau, double scale) {
   for (int it = 0; it < 25; ++it) {
-    const TMatrices t = characteristic(L, d, sigma, tau);
+    const TMatrices t = characteristic(L, d, x, tau);
     const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(t.T);
-    const cd tr = lu.solve(t.dT_dsigma).trace();
+    const cd tr = lu.solve(t.dT_dx).trace();
     if (!std::isfinite(tr.real()) || !std::isfinite(tr.imag())) return true;  // exactly singular: on the root
     if (std::abs(tr) == 0.0) return false;
     const cd step = -1.0 / tr;
-    sigma += step;
-    if (!std::isfinite(sigma.real()) || std::abs(sigma) > 1e6 * scale) return false;
-    if (std::abs(step) < 1e-13 * std::max(scale, std::abs(sigma))) return true;
+    x += step;
+    if (!std::isfinite(x.real()) || std::abs(x) > 1e6 * scale) return false;
+    if (std::abs(step) < 1e-13 * std::max(scale, std::abs(x))) return true;
   }
   return false;
+}
+
+// d x / d tau at a simple root x of det T(x, tau).
+cd local_root_sensitivity(const LoopModel& L, const DelayModel& d, cd x, double tau) {
+  // On a root, det(I + h G) = 0: an eigenvalue mu of the r x r interface transfer G
+  // equals -1/h. Differentiating 1 + h(x, tau) mu(x) = 0 gives
+  //   d x / d tau = -h_tau mu / (h_x mu + h mu'),
+  // with mu' by a central difference of the analytic mu (O(r^3 + M^3) work, no SVD of T).
+  const DelayValue h = local_delay(L, d, x, tau);
+  const cd target = -1.0 / h.h;
+  auto mu_near = [&](cd y) {
+    const Eigen::MatrixXcd G = local_interface_transfer(L, y);
+    if (G.rows() == 1) return G(0, 0);
+    Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(G, false);
+    cd best = es.eigenvalues()(0);
+    for (Eigen::Index i = 1; i < es.eigenvalues().size(); ++i)
+      if (std::abs(es.eigenvalues()(i) - target) < std::abs(best - target)) best = es.eigenvalues()(i);
+    return best;
+  };
+  const double eps = 1e-6 * std::max(std::abs(x), 1e-3);
+  const cd mu = mu_near(x);
+  const cd dmu = (mu_near(x + eps) - mu_near(x - eps)) / (2.0 * eps);
+  return -h.dh_dtau * mu / (h.dh_dsigma * mu + h.h * dmu);
 }
 
 }  // namespace
@@ -61,41 +90,25 @@ const char* to_string(CrossingDirection d) {
 }
 
 cd root_sensitivity(const LoopModel& L, const DelayModel& d, cd sigma, double tau) {
-  // On a root, det(I + h G(sigma)) = 0: an eigenvalue mu of the r x r interface transfer G
-  // equals -1/h. Differentiating 1 + h(sigma, tau) mu(sigma) = 0 gives
-  //   d sigma / d tau = -h_tau mu / (h_sigma mu + h mu'),
-  // with mu' by a central difference of the analytic mu (O(r^3 + M^3) work, no SVD of T).
-  const DelayValue h = evaluate_delay(d, sigma, tau);
-  const cd target = -1.0 / h.h;
-  auto mu_near = [&](cd s) {
-    const Eigen::MatrixXcd G = interface_transfer(L, s);
-    if (G.rows() == 1) return G(0, 0);
-    Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(G, false);
-    cd best = es.eigenvalues()(0);
-    for (Eigen::Index i = 1; i < es.eigenvalues().size(); ++i)
-      if (std::abs(es.eigenvalues()(i) - target) < std::abs(best - target)) best = es.eigenvalues()(i);
-    return best;
-  };
-  const double eps = 1e-6 * std::max(std::abs(sigma), L.domain == Domain::discrete ? 1.0 : 1e-3);
-  const cd mu = mu_near(sigma);
-  const cd dmu = (mu_near(sigma + eps) - mu_near(sigma - eps)) / (2.0 * eps);
-  return -h.dh_dtau * mu / (h.dh_dsigma * mu + h.h * dmu);
+  const cd dx = local_root_sensitivity(L, d, to_local(L, sigma), tau);
+  return L.domain == Domain::discrete ? L.dt_s * dx : dx;
 }
 
 std::optional<cd> continue_root(const LoopModel& L, const DelayModel& d, cd sigma, double tau_from,
                                 double tau_to) {
   const double scale = pole_scale(L);
   const double span = tau_to - tau_from;
+  cd x = to_local(L, sigma);
   double tau = tau_from;
   double step = span / 16.0;
   const double min_step = std::abs(span) * 1e-7;
   while ((span > 0.0 && tau < tau_to) || (span < 0.0 && tau > tau_to)) {
     double next = tau + step;
     if ((span > 0.0 && next > tau_to) || (span < 0.0 && next < tau_to)) next = tau_to;
-    cd trial = sigma + root_sensitivity(L, d, sigma, tau) * (next - tau);  // Euler predictor
-    const double jump_limit = 0.2 * std::max(std::abs(sigma), 0.05 * scale);
-    if (newton_root(L, d, trial, next, scale) && std::abs(trial - sigma) < jump_limit) {
-      sigma = trial;
+    cd trial = x + local_root_sensitivity(L, d, x, tau) * (next - tau);  // Euler predictor
+    const double jump_limit = 0.2 * std::max(std::abs(x), 0.05 * scale);
+    if (newton_root(L, d, trial, next, scale) && std::abs(trial - x) < jump_limit) {
+      x = trial;
       tau = next;
       if (std::abs(step) < std::abs(span) / 4.0) step *= 1.5;
     } else {
@@ -103,7 +116,7 @@ std::optional<cd> continue_root(const LoopModel& L, const DelayModel& d, cd sigm
       if (std::abs(step) < min_step) return std::nullopt;
     }
   }
-  return sigma;
+  return from_local(L, x);
 }
 
 double pole_frequency(const LoopModel& L, cd sigma) {
@@ -127,17 +140,19 @@ std::vector<cd> inherent_mode_poles(const LoopModel& L) {
 }
 
 int inherent_mode_of(const LoopModel& L, cd sigma, double* mode_hz) {
+  // Compared in the local variable: near z = 1 every discrete pole is within w dt of the others.
   const std::vector<cd> poles = inherent_mode_poles(L);
+  const cd x = to_local(L, sigma);
   int best = 0;
   double best_dist = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < poles.size(); ++i) {
-    const double dist = std::abs(poles[i] - sigma);
+    const double dist = std::abs(to_local(L, poles[i]) - x);
     if (dist < best_dist) {
       best_dist = dist;
       best = static_cast<int>(i) + 1;
     }
   }
-  if (best == 0 || best_dist > 1e-4 * std::abs(poles[static_cast<std::size_t>(best - 1)])) return 0;
+  if (best == 0 || best_dist > 1e-4 * std::abs(to_local(L, poles[static_cast<std::size_t>(best - 1)]))) return 0;
   if (mode_hz != nullptr)
     *mode_hz = pole_frequency(L, poles[static_cast<std::size_t>(best - 1)]) / (2.0 * 3.14159265358979323846);
   return best;
@@ -152,9 +167,11 @@ CriticalDelayResult from_crossings(const LoopModel& L, bool stable_without_delay
   CriticalDelayResult res;
   res.method = method;
   res.lambda = lambda;
+  res.searched_tau_max_s = opt.tau_max_s;
   if (!stable_without_delay) {
     res.unstable_without_delay = true;
     res.found = true;
+    res.reason = no_crossing_reason(true, true, opt.tau_max_s);
     return res;  // tau_cr = 0
   }
   for (const BoundaryCrossing& x : crossings) {
@@ -177,7 +194,27 @@ CriticalDelayResult from_crossings(const LoopModel& L, bool stable_without_delay
                   : c.rate < -tol ? CrossingDirection::stabilising
                                   : CrossingDirection::tangent;
   }
-  if (res.crossings.empty()) return res;
+  if (res.crossings.empty()) {
+    res.reason = no_crossing_reason(false, false, opt.tau_max_s);
+    if (method.kind == DelayKind::pade) {
+      // The loop's first crossing under the exact delay, which Pade-n cannot reach.
+      const DelayModel exact{method.domain, DelayKind::exact, 1, method.dt_s};
+      double tau = std::numeric_limits<double>::infinity(), omega = 0.0;
+      for (const BoundaryCrossing& x : crossings) {
+        const std::vector<double> taus = delays_for_phase(exact, x.omega, x.phase, opt.tau_max_s);
+        if (!taus.empty() && taus.front() < tau) tau = taus.front(), omega = x.omega;
+      }
+      if (omega > 0.0) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "no crossing within the phase range of Pade-%d (w tau < %d pi); the loop does cross at "
+                      "w = %.6g rad/s, where the exact delay is %.6g s: use an exact method",
+                      method.pade_order, method.pade_order, omega, tau);
+        res.reason = buf;
+      }
+    }
+    return res;
+  }
 
   const DelayCrossing& first = res.crossings.front();
   res.found = true;
@@ -192,16 +229,47 @@ CriticalDelayResult from_crossings(const LoopModel& L, bool stable_without_delay
   return res;
 }
 
-bool stable(const LoopModel& L) {
-  for (const cd& p : undelayed_poles(L))
-    if (L.domain == Domain::continuous ? p.real() >= 0.0 : std::abs(p) >= 1.0) return false;
-  return true;
+}  // namespace
+
+std::string no_crossing_reason(bool found, bool unstable_without_delay, double searched_tau_max_s) {
+  if (unstable_without_delay) return "unstable without delay";
+  if (found) return "";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "stable for every delay up to %g s (the searched limit)", searched_tau_max_s);
+  return buf;
 }
 
-}  // namespace
+std::string verified_range_error(const FrameMatrices& f, const std::vector<DelayModel>& methods) {
+  char buf[320];
+  const Eigen::VectorXd m = f.M.diagonal();
+  if (m.size() > 0 && m.maxCoeff() > kMaxMassRatio * m.minCoeff()) {
+    std::snprintf(buf, sizeof buf,
+                  "story masses %g kg and %g kg differ by more than a factor %g, beyond the range the crossing "
+                  "search is verified for",
+                  m.minCoeff(), m.maxCoeff(), kMaxMassRatio);
+    return buf;
+  }
+  for (const DelayModel& d : methods) {
+    if (d.domain != Domain::discrete) continue;
+    if (!(d.dt_s <= kMaxTimeStep_s)) {
+      std::snprintf(buf, sizeof buf, "time step %g s: the discrete methods take dt <= %g s", d.dt_s, kMaxTimeStep_s);
+      return buf;
+    }
+    const double w1 = natural_frequencies(f).minCoeff();
+    if (!(w1 * d.dt_s >= kMinOmegaDt)) {
+      std::snprintf(buf, sizeof buf,
+                    "time step %g s: the frame's lowest natural frequency %g rad/s gives w dt = %.3g, below %g, the smallest "
+                    "the discrete crossing search is verified for (use dt >= %.3g s)",
+                    d.dt_s, w1, w1 * d.dt_s, kMinOmegaDt, kMinOmegaDt / w1);
+      return buf;
+    }
+  }
+  return "";
+}
 
 std::vector<CriticalDelayResult> critical_delays(const FrameMatrices& f, const std::vector<DelayModel>& methods,
                                                  double lambda, const CriticalDelayOptions& opt) {
+  if (const std::string e = verified_range_error(f, methods); !e.empty()) throw std::invalid_argument(e);
   struct Loop {
     Domain domain;
     double dt;
@@ -217,7 +285,7 @@ std::vector<CriticalDelayResult> critical_delays(const FrameMatrices& f, const s
     auto it = std::find_if(loops.begin(), loops.end(), [&](const Loop& l) { return l.domain == m.domain && l.dt == dt; });
     if (it == loops.end()) {
       LoopModel L = m.domain == Domain::continuous ? continuous_loop(f) : discrete_loop(f, dt, lambda);
-      const bool st = stable(L);
+      const bool st = undelayed_stable(L);
       std::vector<BoundaryCrossing> xs = st ? boundary_crossings(L) : std::vector<BoundaryCrossing>{};
       loops.push_back({m.domain, dt, std::move(L), st, std::move(xs)});
       it = std::prev(loops.end());

@@ -32,6 +32,8 @@ struct CriticalDelayResult {
   double lambda = 4.0;                 // discrete methods
   bool unstable_without_delay = false; // then tau_cr = 0
   bool found = false;                  // false: no crossing for any delay up to tau_max
+  double searched_tau_max_s = 0.0;     // that limit (CriticalDelayOptions::tau_max_s)
+  std::string reason;                  // why tau_cr is not positive (no_crossing_reason), or empty
   double tau_cr_s = 0.0;
   double omega_cr_rad_s = 0.0;
   int critical_mode = 0;               // 1-based inherent mode (by natural frequency); 0 = a pole
@@ -42,6 +44,25 @@ struct CriticalDelayResult {
   std::vector<DelayCrossing> crossings;  // the first kReportedCrossings crossings, ascending in tau
 };
 
+// Why a result has no positive tau_cr, for tables and JSON: "unstable without delay" (tau_cr = 0),
+// or "stable for every delay up to 1 s (the searched limit)"; empty when a crossing was found.
+// Shared by the single-rate methods and the multi-rate loop. A Pade method whose loop does cross
+// the boundary, at a phase w tau beyond the n pi that Pade-n can represent, says that instead
+// (CriticalDelayResult::reason): its "none" is a limit of the approximation, not stability.
+std::string no_crossing_reason(bool found, bool unstable_without_delay, double searched_tau_max_s);
+
+// The range the crossing search is verified for (the property test PropertyDiscreteTauCr, on
+// random 2-6 storey frames): a frame outside it is refused, not answered.
+//   story masses within a ratio of kMaxMassRatio (beyond 1e10 the continuous eigenproblem loses
+//     the delay pole of a light numerical floor: tau_cr ~ 1e-10 s reported as none);
+//   for the discrete methods, kMinOmegaDt <= w1 dt (w1 the frame's lowest natural frequency)
+//     and dt <= kMaxTimeStep_s.
+inline constexpr double kMaxMassRatio = 1e10;
+inline constexpr double kMinOmegaDt = 1e-6;
+inline constexpr double kMaxTimeStep_s = 1.0;
+// Empty when the frame and the methods' dt are in range; else the reason, naming the value.
+std::string verified_range_error(const FrameMatrices& f, const std::vector<DelayModel>& methods);
+
 struct CriticalDelayOptions {
   double tau_max_s = 1.0;      // crossings beyond this are not listed (tau_cr is searched to it)
   bool trace_mode = true;      // continuation to tau = 0 to name the critical inherent mode
@@ -50,7 +71,8 @@ struct CriticalDelayOptions {
 CriticalDelayResult critical_delay(const FrameMatrices& f, const DelayModel& method, double lambda,
                                    const CriticalDelayOptions& opt = {});
 
-// Several methods on one frame. Methods that share a loop (same domain and dt) share its boundary
+// Several methods on one frame. Throws std::invalid_argument with verified_range_error() for a
+// frame or dt outside the verified range. Methods that share a loop (same domain and dt) share its boundary
 // crossings, which are most of the cost: the four methods cost two eigen-solves, not four.
 std::vector<CriticalDelayResult> critical_delays(const FrameMatrices& f, const std::vector<DelayModel>& methods,
                                                  double lambda, const CriticalDelayOptions& opt = {});

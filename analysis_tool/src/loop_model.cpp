@@ -20,7 +20,7 @@ struct NearestUnit {
 };
 
 NearestUnit nearest_unit_eigenvalue(const LoopModel& L, double omega) {
-  const Eigen::MatrixXcd G = interface_transfer(L, boundary_point(L, omega));
+  const Eigen::MatrixXcd G = local_interface_transfer(L, local_boundary_point(L, omega));
   NearestUnit best{cd(0.0), std::numeric_limits<double>::infinity()};
   auto consider = [&](cd mu) {
     const double lm = std::log(std::abs(mu));
@@ -77,27 +77,47 @@ LoopModel discrete_loop(const FrameMatrices& f, double dt, double lambda) {
   L.domain = Domain::discrete;
   L.dt_s = dt;
   L.lambda = lambda;
-  const Eigen::MatrixXd Mt = f.M + 0.5 * dt * f.C + (dt * dt / lambda) * f.K;
-  // Mt (z-1)^2 + dt C1 (z-1) + dt^2 K1 z, collected in powers of z.
-  L.P2 = Mt;
-  L.P1 = -2.0 * Mt + dt * f.C1 + dt * dt * f.K1;
-  L.P0 = Mt - dt * f.C1;
-  // dt Cr (z-1) + dt^2 Kr z
-  L.R1 = dt * f.Cr + dt * dt * f.Kr;
-  L.R0 = -dt * f.Cr;
+  // (1/dt^2) [Mt (z-1)^2 + dt C1 (z-1) + dt^2 K1 z] with z = 1 + dt x
+  L.P2 = f.M + 0.5 * dt * f.C + (dt * dt / lambda) * f.K;
+  L.P1 = f.C1 + dt * f.K1;
+  L.P0 = f.K1;
+  // (1/dt^2) [dt Cr (z-1) + dt^2 Kr z]
+  L.R1 = f.Cr + dt * f.Kr;
+  L.R0 = f.Kr;
   L.U = f.U;
   return L;
 }
 
-Eigen::MatrixXcd eval_P(const LoopModel& L, cd s) {
-  return L.P0.cast<cd>() + s * L.P1.cast<cd>() + (s * s) * L.P2.cast<cd>();
+cd to_local(const LoopModel& L, cd sigma) {
+  return L.domain == Domain::continuous ? sigma : (sigma - 1.0) / L.dt_s;
 }
 
-Eigen::MatrixXcd eval_R(const LoopModel& L, cd s) { return L.R0.cast<cd>() + s * L.R1.cast<cd>(); }
+cd from_local(const LoopModel& L, cd x) { return L.domain == Domain::continuous ? x : 1.0 + L.dt_s * x; }
 
-Eigen::MatrixXcd interface_transfer(const LoopModel& L, cd s) {
-  const Eigen::MatrixXcd X = eval_P(L, s).partialPivLu().solve(L.U.cast<cd>());
-  return eval_R(L, s) * X;
+namespace {
+
+// The z scale of the discrete polynomials: P(z) = dt^2 P(x).
+double z_scale(const LoopModel& L) { return L.domain == Domain::continuous ? 1.0 : L.dt_s * L.dt_s; }
+
+Eigen::MatrixXcd local_P(const LoopModel& L, cd x) {
+  return L.P0.cast<cd>() + x * L.P1.cast<cd>() + (x * x) * L.P2.cast<cd>();
+}
+
+Eigen::MatrixXcd local_R(const LoopModel& L, cd x) { return L.R0.cast<cd>() + x * L.R1.cast<cd>(); }
+
+}  // namespace
+
+Eigen::MatrixXcd eval_P(const LoopModel& L, cd sigma) { return z_scale(L) * local_P(L, to_local(L, sigma)); }
+
+Eigen::MatrixXcd eval_R(const LoopModel& L, cd sigma) { return z_scale(L) * local_R(L, to_local(L, sigma)); }
+
+Eigen::MatrixXcd local_interface_transfer(const LoopModel& L, cd x) {
+  const Eigen::MatrixXcd X = local_P(L, x).partialPivLu().solve(L.U.cast<cd>());
+  return local_R(L, x) * X;
+}
+
+Eigen::MatrixXcd interface_transfer(const LoopModel& L, cd sigma) {
+  return local_interface_transfer(L, to_local(L, sigma));
 }
 
 cd boundary_point(const LoopModel& L, double omega) {
@@ -105,48 +125,62 @@ cd boundary_point(const LoopModel& L, double omega) {
   return std::polar(1.0, omega * L.dt_s);
 }
 
+cd local_boundary_point(const LoopModel& L, double omega) {
+  if (L.domain == Domain::continuous) return {0.0, omega};
+  // e^{j t} - 1 = -2 sin^2(t/2) + j sin t: no 1 - cos t.
+  const double t = omega * L.dt_s, h = std::sin(0.5 * t);
+  return cd(-2.0 * h * h, std::sin(t)) / L.dt_s;
+}
+
+double boundary_distance(const LoopModel& L, cd x) {
+  if (L.domain == Domain::continuous) return x.real();
+  return x.real() + 0.5 * L.dt_s * std::norm(x);
+}
+
+std::vector<cd> undelayed_local_poles(const LoopModel& L) {
+  return polynomial_eigenvalues({L.P0 + L.U * L.R0, L.P1 + L.U * L.R1, L.P2});
+}
+
 std::vector<cd> undelayed_poles(const LoopModel& L) {
-  const Eigen::MatrixXd UR0 = L.U * L.R0, UR1 = L.U * L.R1;
-  return polynomial_eigenvalues({L.P0 + UR0, L.P1 + UR1, L.P2});
+  std::vector<cd> poles = undelayed_local_poles(L);
+  for (cd& p : poles) p = from_local(L, p);
+  return poles;
+}
+
+bool undelayed_stable(const LoopModel& L) {
+  for (const cd& x : undelayed_local_poles(L))
+    if (!(boundary_distance(L, x) < 0.0)) return false;
+  return true;
 }
 
 std::vector<cd> closed_loop_poles(const LoopModel& L, const DelayModel& d, double tau) {
-  // det(P(sigma) D(sigma) + U R(sigma) N(sigma)) with h = N/D polynomial in sigma.
-  std::vector<double> num, den;  // ascending powers of sigma
+  // det(P(x) D(x) + U R(x) N(x)) with h = N/D polynomial in the local variable x.
+  std::vector<double> num, den;  // ascending powers of x
   if (d.kind == DelayKind::pade) {
     const std::vector<double> c = pade_denominator(d.pade_order);
     const int n = d.pade_order;
-    if (d.domain == Domain::continuous) {
-      // p(-s tau) / p(s tau)
-      num.resize(static_cast<std::size_t>(n) + 1);
-      den.resize(static_cast<std::size_t>(n) + 1);
-      for (int k = 0; k <= n; ++k) {
-        const double t = c[static_cast<std::size_t>(k)] * std::pow(tau, k);
-        den[static_cast<std::size_t>(k)] = t;
-        num[static_cast<std::size_t>(k)] = (k % 2 ? -t : t);
-      }
-    } else {
-      // s = (2/dt)(z-1)/(z+1): multiply through by (z+1)^n:
-      // sum_k c_k (+-2 tau/dt)^k (z-1)^k (z+1)^(n-k)
-      num.assign(static_cast<std::size_t>(n) + 1, 0.0);
-      den.assign(static_cast<std::size_t>(n) + 1, 0.0);
-      for (int k = 0; k <= n; ++k) {
-        std::vector<double> poly{1.0};  // (z-1)^k (z+1)^(n-k)
-        auto mul = [&](double a) {      // poly *= (z + a)
-          std::vector<double> out(poly.size() + 1, 0.0);
-          for (std::size_t i = 0; i < poly.size(); ++i) {
-            out[i] += a * poly[i];
-            out[i + 1] += poly[i];
-          }
-          poly = out;
-        };
-        for (int i = 0; i < k; ++i) mul(-1.0);
-        for (int i = k; i < n; ++i) mul(1.0);
-        const double t = c[static_cast<std::size_t>(k)] * std::pow(2.0 * tau / d.dt_s, k);
+    num.assign(static_cast<std::size_t>(n) + 1, 0.0);
+    den.assign(static_cast<std::size_t>(n) + 1, 0.0);
+    // continuous: p(-s tau) / p(s tau). discrete: the bilinear s = (2/dt)(z-1)/(z+1) is
+    // 2x / (2 + dt x); multiplied through by (2 + dt x)^n, term k is c_k (+-2 tau x)^k (2 + dt x)^(n-k).
+    const bool discrete = d.domain == Domain::discrete;
+    for (int k = 0; k <= n; ++k) {
+      std::vector<double> poly{1.0};  // x^k (2 + dt x)^(n-k), or x^k
+      auto mul = [&](double a0, double a1) {  // poly *= (a0 + a1 x)
+        std::vector<double> out(poly.size() + 1, 0.0);
         for (std::size_t i = 0; i < poly.size(); ++i) {
-          den[i] += t * poly[i];
-          num[i] += (k % 2 ? -t : t) * poly[i];
+          out[i] += a0 * poly[i];
+          out[i + 1] += a1 * poly[i];
         }
+        poly = out;
+      };
+      for (int i = 0; i < k; ++i) mul(0.0, 1.0);
+      if (discrete)
+        for (int i = k; i < n; ++i) mul(2.0, d.dt_s);
+      const double t = c[static_cast<std::size_t>(k)] * std::pow(discrete ? 2.0 * tau : tau, k);
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        den[i] += t * poly[i];
+        num[i] += (k % 2 ? -t : t) * poly[i];
       }
     }
   } else if (d.domain == Domain::discrete) {
@@ -154,10 +188,19 @@ std::vector<cd> closed_loop_poles(const LoopModel& L, const DelayModel& d, doubl
     const double kr = std::round(k);
     if (std::abs(k - kr) > 1e-9 * std::max(1.0, k))
       throw std::invalid_argument("closed_loop_poles: discrete-exact needs a whole number of samples");
+    // h = z^{-k}: det(z^k P(z) + U R(z)), in z (the local form of z^k has a leading dt^k that
+    // underflows for long delays); the z coefficients are formed from the local ones.
+    const double dt = L.dt_s;
+    const Eigen::MatrixXd Pz2 = L.P2, Pz1 = -2.0 * L.P2 + dt * L.P1, Pz0 = L.P2 - dt * L.P1 + dt * dt * L.P0;
+    const Eigen::MatrixXd Rz1 = dt * L.R1, Rz0 = dt * (dt * L.R0 - L.R1);
     const std::size_t ks = static_cast<std::size_t>(kr);
-    num = {1.0};
-    den.assign(ks + 1, 0.0);
-    den[ks] = 1.0;  // h = 1 / z^k
+    std::vector<Eigen::MatrixXd> coeffs(std::max<std::size_t>(ks + 3, 2), Eigen::MatrixXd::Zero(L.dofs(), L.dofs()));
+    coeffs[ks] += Pz0;
+    coeffs[ks + 1] += Pz1;
+    coeffs[ks + 2] += Pz2;
+    coeffs[0] += L.U * Rz0;
+    coeffs[1] += L.U * Rz1;
+    return polynomial_eigenvalues(coeffs);
   } else {
     throw std::invalid_argument("closed_loop_poles: the exact continuous delay has infinitely many poles");
   }
@@ -173,38 +216,35 @@ std::vector<cd> closed_loop_poles(const LoopModel& L, const DelayModel& d, doubl
     coeffs[i + 1] += num[i] * UR1;
   }
   while (coeffs.size() > 2 && coeffs.back().norm() == 0.0) coeffs.pop_back();
-  return polynomial_eigenvalues(coeffs);
+  std::vector<cd> poles = polynomial_eigenvalues(coeffs);
+  for (cd& p : poles) p = from_local(L, p);
+  return poles;
 }
 
 std::vector<BoundaryCrossing> boundary_crossings(const LoopModel& L) {
   const Eigen::Index n = L.dofs(), r = L.interfaces();
   const Eigen::MatrixXd Ir = Eigen::MatrixXd::Identity(r, r);
   const Eigen::Index N = 2 * r * n;
-  // Unknowns [xi; eta]:  (I (x) P(sigma~)) xi = (R(sigma) (x) U) eta,  (P(sigma) (x) I) eta = (U (x) R(sigma~)) xi.
+  // With sigma~ the mirror of sigma in the boundary (-s, or 1/z: x~ = -x / z), |mu| = 1 needs
+  //   (I (x) P~(x)) xi = (R^(x) (x) U) eta,   (P(x) (x) I) eta = (U (x) R~(x)) xi,
+  // where, cleared of 1/z by xi = z xi' (dt = 0 for the continuous loop):
+  //   P~ = z^2 P(x~) = P0 + (2 dt P0 - P1) x + (P2 - dt P1 + dt^2 P0) x^2
+  //   R~ = z R(x~)   = R0 + (dt R0 - R1) x,     R^ = z R(x) = R0 + (R1 + dt R0) x + dt R1 x^2.
+  const double dt = L.domain == Domain::continuous ? 0.0 : L.dt_s;
+  const Eigen::MatrixXd Pt[3] = {L.P0, 2.0 * dt * L.P0 - L.P1, L.P2 - dt * L.P1 + dt * dt * L.P0};
+  const Eigen::MatrixXd Rt[2] = {L.R0, dt * L.R0 - L.R1};
+  const Eigen::MatrixXd Rh[3] = {L.R0, L.R1 + dt * L.R0, dt * L.R1};
+  const Eigen::MatrixXd* P[3] = {&L.P0, &L.P1, &L.P2};
   std::vector<Eigen::MatrixXd> c(3, Eigen::MatrixXd::Zero(N, N));
   auto put = [&](int k, Eigen::Index bi, Eigen::Index bj, const Eigen::MatrixXd& m) {
     c[static_cast<std::size_t>(k)].block(bi * r * n, bj * r * n, r * n, r * n) += m;
   };
-  if (L.domain == Domain::continuous) {  // sigma~ = -s
-    put(0, 0, 0, kron(Ir, L.P0));
-    put(1, 0, 0, -kron(Ir, L.P1));
-    put(2, 0, 0, kron(Ir, L.P2));
-    put(0, 0, 1, -kron(L.R0, L.U));
-    put(1, 0, 1, -kron(L.R1, L.U));
-    put(0, 1, 0, -kron(L.U, L.R0));
-    put(1, 1, 0, kron(L.U, L.R1));
-  } else {  // sigma~ = 1/z; first row times z with xi = z xi', second row uses z R(1/z)
-    put(0, 0, 0, kron(Ir, L.P2));
-    put(1, 0, 0, kron(Ir, L.P1));
-    put(2, 0, 0, kron(Ir, L.P0));
-    put(1, 0, 1, -kron(L.R0, L.U));
-    put(2, 0, 1, -kron(L.R1, L.U));
-    put(0, 1, 0, -kron(L.U, L.R1));
-    put(1, 1, 0, -kron(L.U, L.R0));
+  for (int k = 0; k < 3; ++k) {
+    put(k, 0, 0, kron(Ir, Pt[k]));
+    put(k, 0, 1, -kron(Rh[k], L.U));
+    if (k < 2) put(k, 1, 0, -kron(L.U, Rt[k]));
+    put(k, 1, 1, kron(*P[k], Ir));
   }
-  put(0, 1, 1, kron(L.P0, Ir));
-  put(1, 1, 1, kron(L.P1, Ir));
-  put(2, 1, 1, kron(L.P2, Ir));
 
   const std::vector<cd> eig = polynomial_eigenvalues(c);
   const double omega_max =
@@ -212,15 +252,11 @@ std::vector<BoundaryCrossing> boundary_crossings(const LoopModel& L) {
 
   std::vector<double> candidates;
   for (const cd& e : eig) {
-    double omega = 0.0;
-    if (L.domain == Domain::continuous) {
-      if (e.imag() <= 0.0 || std::abs(e.real()) > 1e-5 * std::abs(e)) continue;
-      omega = e.imag();
-    } else {
-      if (e.imag() < 0.0 || std::abs(std::abs(e) - 1.0) > 1e-5) continue;
-      omega = std::arg(e) / L.dt_s;
-      if (omega <= 1e-9 * omega_max) continue;
-    }
+    // On the boundary: boundary_distance = 0 (|z| = 1), to the eigensolver's relative accuracy.
+    if (e.imag() <= 0.0 || std::abs(boundary_distance(L, e)) > 1e-5 * std::abs(e)) continue;
+    const double omega =
+        L.domain == Domain::continuous ? e.imag() : std::atan2(dt * e.imag(), 1.0 + dt * e.real()) / dt;
+    if (L.domain == Domain::discrete && omega <= 1e-9 * omega_max) continue;
     candidates.push_back(omega);
   }
   std::vector<double> refined;

@@ -61,6 +61,10 @@ nlohmann::json multi_rate_to_json(const MultiRateLoop& loop, const MultiRateCrit
           {"integration_step_s", loop.tick_s * loop.substeps},
           {"unstable_without_delay", r.unstable_without_delay},
           {"found", r.found},
+          {"reason", r.found && !r.unstable_without_delay
+                         ? nlohmann::json(nullptr)
+                         : nlohmann::json(no_crossing_reason(r.found, r.unstable_without_delay, r.searched_tau_max_s))},
+          {"searched_tau_max_s", r.searched_tau_max_s},
           {"tau_cr_s", r.found ? nlohmann::json(r.tau_cr_s) : nlohmann::json(nullptr)},
           {"omega_cr_rad_s", r.found ? nlohmann::json(r.omega_cr_rad_s) : nlohmann::json(nullptr)},
           {"spectral_radius_at_zero_delay", r.rho_at_zero},
@@ -101,11 +105,12 @@ int multi_rate_report(const FrameModel& m, const MultiRateLoop& loop, bool json)
   std::printf("%s: critical delay of the multi-rate loop (lifted model, docs/theory.md section 8)\n", m.name.c_str());
   std::printf("%-56s %12s %16s %10s\n", "loop", "tau_cr [ms]", "omega_cr [rad/s]", "rho(0)");
   for (const Row& row : rows) {
-    if (row.r.found)
+    if (row.r.found && !row.r.unstable_without_delay)
       std::printf("%-56s %12.4f %16.3f %10.6f\n", row.name.c_str(), row.r.tau_cr_s * 1e3, row.r.omega_cr_rad_s, row.r.rho_at_zero);
     else
-      std::printf("%-56s %12s %16s %10.6f\n", row.name.c_str(), row.r.unstable_without_delay ? "0 (unstable)" : "none", "-",
-                  row.r.rho_at_zero);
+      std::printf("%-56s %12s %16s %10.6f  %s\n", row.name.c_str(), row.r.unstable_without_delay ? "unstable" : "none",
+                  "-", row.r.rho_at_zero,
+                  no_crossing_reason(row.r.found, row.r.unstable_without_delay, row.r.searched_tau_max_s).c_str());
   }
   return kOk;
 }

@@ -46,6 +46,8 @@ nlohmann::json result_to_json(const CriticalDelayResult& r) {
   if (r.method.domain == Domain::discrete) j["lambda"] = r.lambda;
   j["found"] = r.found;
   j["unstable_without_delay"] = r.unstable_without_delay;
+  j["reason"] = r.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.reason);
+  j["searched_tau_max_s"] = r.searched_tau_max_s;
   j["tau_cr_s"] = r.found ? nlohmann::json(r.tau_cr_s) : nlohmann::json(nullptr);
   j["omega_cr_rad_s"] = r.found ? nlohmann::json(r.omega_cr_rad_s) : nlohmann::json(nullptr);
   j["critical_mode"] = r.critical_mode > 0 ? nlohmann::json(r.critical_mode) : nlohmann::json(nullptr);
@@ -92,14 +94,15 @@ std::string critical_delay_table(const FrameModel& model, const std::vector<Crit
     if (r.method.domain == Domain::discrete) std::snprintf(dt, sizeof dt, "%.6g", r.method.dt_s);
     if (r.method.kind == DelayKind::pade) std::snprintf(order, sizeof order, "%d", r.method.pade_order);
     if (r.found) {
-      std::snprintf(tau, sizeof tau, "%.4f", r.tau_cr_s * 1e3);
+      // Four decimals of a millisecond, or four digits for a delay below 0.1 ms.
+      std::snprintf(tau, sizeof tau, r.tau_cr_s >= 1e-4 || r.tau_cr_s == 0.0 ? "%.4f" : "%.4g", r.tau_cr_s * 1e3);
       std::snprintf(omega, sizeof omega, "%.3f", r.omega_cr_rad_s);
     }
     if (r.critical_mode > 0) std::snprintf(mode, sizeof mode, "%d (%.2f Hz)", r.critical_mode, r.critical_mode_hz);
     else if (r.found) std::snprintf(mode, sizeof mode, "delay pole");
     std::snprintf(line, sizeof line, "%-17s %5s %12s %12s %15s %14s  %s\n", r.method.method_name().c_str(), order,
                   dt, tau, omega, mode,
-                  r.unstable_without_delay ? "unstable without delay" : (r.found ? to_string(r.direction) : "-"));
+                  r.reason.empty() ? to_string(r.direction) : r.reason.c_str());
     out += line;
   }
   return out;

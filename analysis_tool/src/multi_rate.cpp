@@ -466,6 +466,7 @@ MultiRateCriticalDelay multi_rate_critical_delay(const std::vector<model::Story>
   validate(loop);
   if (!(tau_max_s > 0.0) || !std::isfinite(tau_max_s)) bad("tau_max_s must be finite and > 0");
   MultiRateCriticalDelay out;
+  out.searched_tau_max_s = tau_max_s;
   auto rho = [&](double tau) {
     ++out.evaluations;
     return spectral_radius_of(block_map(prepare(stories, loop, tau)));

@@ -83,7 +83,8 @@ double multi_rate_spectral_radius(const std::vector<model::Story>& stories, cons
 
 struct MultiRateCriticalDelay {
   bool unstable_without_delay = false;  // rho(Phi(0)) >= 1; then tau_cr = 0 and found
-  bool found = false;                   // false: stable up to tau_max_s
+  bool found = false;                   // false: stable up to searched_tau_max_s
+  double searched_tau_max_s = 0.0;      // the search's limit
   double tau_cr_s = 0.0;
   // Frequency of the critical eigenvalue mu: (arg mu + 2 pi m) / Delta t. The branch m is the
   // harmonic that carries most of the eigen-solution's commands over the N ticks of a block

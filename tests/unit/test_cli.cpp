@@ -238,6 +238,56 @@ TEST(Cli, CriticalDelayTable) {
 
 // --- help ---------------------------------------------------------------------------------------
 
+// Issue 16: a result without a positive tau_cr says why, in the table and the JSON; the
+// multi-rate table says "unstable", not 0.0000 ms with a frequency.
+TEST(Cli, NoCrossingIsExplained) {
+  // A light, soft physical story on a stiff numerical one: |G| < 1 at every frequency, so no
+  // delay destabilises the loop.
+  const std::string stable = dir + "/stable.toml";
+  write_text(stable, small_model({{6, "frequency_hz = 10.0"}, {11, "mass_kg = 0.01"}, {12, "frequency_hz = 0.5"}}));
+  const Run j = tool({"critical-delay", stable, "--json"});
+  CHECK_EXIT(0, j);
+  const json stable_doc = parse_json(j.out);
+  for (const json& r : stable_doc["results"]) {
+    CHECK_FALSE(r["found"].get<bool>());
+    STRCMP_EQUAL("stable for every delay up to 1 s (the searched limit)", r["reason"].get<std::string>().c_str());
+    DOUBLES_EQUAL(1.0, r["searched_tau_max_s"].get<double>(), 0.0);
+  }
+  const Run t = tool({"critical-delay", stable});
+  CHECK_EXIT(0, t);
+  STRCMP_CONTAINS("none", t.out.c_str());
+  STRCMP_CONTAINS("stable for every delay up to 1 s (the searched limit)", t.out.c_str());
+  // This loop crosses at w tau ~ 4.2 rad (454 ms at 9.29 rad/s): the exact methods find it,
+  // Pade-1 cannot represent it and must say so rather than "none".
+  const std::string slow = dir + "/slow_crossing.toml";
+  write_text(slow, small_model({{5, "mass_kg = 2.0"}, {6, "frequency_hz = 10.84"}, {7, "damping_ratio = 0.069"},
+                                {11, "mass_kg = 4.0"}, {12, "frequency_hz = 1.465"}, {13, "damping_ratio = 0.0164"}}));
+  const Run full = tool({"critical-delay", slow, "--json"});
+  CHECK_EXIT(0, full);
+  const json slow_doc = parse_json(full.out);
+  for (const json& r : slow_doc["results"]) {
+    if (r["method"] == "continuous-exact" || r["method"] == "discrete-exact") {
+      CHECK_TRUE(r["found"].get<bool>());
+      CHECK_TRUE(r["reason"].is_null());
+    } else {
+      CHECK_FALSE(r["found"].get<bool>());
+      STRCMP_CONTAINS("phase range of Pade-1", r["reason"].get<std::string>().c_str());
+      STRCMP_CONTAINS("where the exact delay is 0.45", r["reason"].get<std::string>().c_str());
+    }
+  }
+
+  const Run mr = tool({"critical-delay", kPaper, "--dt", "0.002", "--substeps", "64"});
+  CHECK_EXIT(0, mr);
+  const std::vector<std::string> rows = lines_of(mr.out);
+  CHECK_TRUE(rows.size() >= 3);
+  STRCMP_CONTAINS("unstable", rows[2].c_str());
+  STRCMP_CONTAINS("unstable without delay", rows[2].c_str());
+  CHECK_TRUE(rows[2].find("0.0000") == std::string::npos);
+  const Run mj = tool({"critical-delay", kPaper, "--dt", "0.002", "--substeps", "64", "--json"});
+  CHECK_EXIT(0, mj);
+  STRCMP_EQUAL("unstable without delay", parse_json(mj.out)["results"][0]["reason"].get<std::string>().c_str());
+}
+
 TEST(Cli, HelpForTheAppAndEverySubcommand) {
   {
     const Run r = tool({"--help"});
