@@ -3,11 +3,9 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 #include <span>
 #include <sstream>
@@ -20,7 +18,9 @@
 #endif
 #include <toml++/toml.h>
 
+#include "input_file.hpp"
 #include "toml_characters.hpp"
+#include "value_range.hpp"
 
 namespace rths::analysis {
 
@@ -231,6 +231,14 @@ class ModelReader {
     return v;
   }
 
+  // A positive number inside its documented range (value_range.hpp): 1e-300 N/m is positive and
+  // finite, but no structure, and the analysis of it is an answer about nothing.
+  double ranged_number(const toml::node& n, const std::string& label, const ValueRange& range) const {
+    const double v = positive_number(n, label);
+    if (const std::string e = range_error(label, v, range); !e.empty()) fail(n.source(), e);
+    return v;
+  }
+
   const std::string& string_value(const toml::node& n, const std::string& label) const {
     if (const auto* s = n.as_string()) return s->get();
     fail(n.source(), label + " must be a string (got " + typed_value_text(n) + ")");
@@ -284,9 +292,9 @@ class ModelReader {
     reject_unknown_keys(t, integration_section, "integration.");
     model::Integration in;
     if (const toml::node* n = t.get("lambda"))
-      in.lambda = positive_number(*n, "integration.lambda");
-    in.dt_s = positive_number(required(t, "dt_s", "integration.", "the time step in seconds"),
-                              "integration.dt_s");
+      in.lambda = ranged_number(*n, "integration.lambda", kLambdaRange);
+    in.dt_s = ranged_number(required(t, "dt_s", "integration.", "the time step in seconds"),
+                            "integration.dt_s", kTimeStepRange);
     return in;
   }
 
@@ -317,27 +325,28 @@ class ModelReader {
   Story read_story(const toml::table& t, const std::string& prefix) const {
     reject_unknown_keys(t, story_section, prefix);
     Story s;
-    s.mass_kg =
-        positive_number(required(t, "mass_kg", prefix, "the mass of the floor this story carries"),
-                        prefix + "mass_kg");
+    s.mass_kg = ranged_number(required(t, "mass_kg", prefix, "the mass of the floor this story carries"),
+                              prefix + "mass_kg", kMassRange);
 
     if (first_of_pair(t, "stiffness_N_per_m", "frequency_hz", prefix)) {
-      s.stiffness_N_per_m =
-          positive_number(*t.get("stiffness_N_per_m"), prefix + "stiffness_N_per_m");
+      s.stiffness_N_per_m = ranged_number(*t.get("stiffness_N_per_m"), prefix + "stiffness_N_per_m", kStiffnessRange);
     } else {
       const toml::node& n = *t.get("frequency_hz");
       const double omega = two_pi * positive_number(n, prefix + "frequency_hz");
       s.stiffness_N_per_m = s.mass_kg * omega * omega;
-      check_derived(n, prefix + "frequency_hz", "a stiffness of", s.stiffness_N_per_m, "N/m");
+      check_derived(n, prefix + "frequency_hz", "a stiffness of", s.stiffness_N_per_m, kStiffnessRange);
     }
 
     if (first_of_pair(t, "damping_ratio", "damping_Ns_per_m", prefix)) {
       const toml::node& n = *t.get("damping_ratio");
-      const double zeta = positive_number(n, prefix + "damping_ratio");
+      const double zeta = ranged_number(n, prefix + "damping_ratio", kDampingRatioRange);
       s.damping_Ns_per_m = 2.0 * zeta * std::sqrt(s.stiffness_N_per_m) * std::sqrt(s.mass_kg);
-      check_derived(n, prefix + "damping_ratio", "a damping of", s.damping_Ns_per_m, "N s/m");
     } else {
-      s.damping_Ns_per_m = positive_number(*t.get("damping_Ns_per_m"), prefix + "damping_Ns_per_m");
+      const toml::node& n = *t.get("damping_Ns_per_m");
+      s.damping_Ns_per_m = positive_number(n, prefix + "damping_Ns_per_m");
+      // The damping ratio it gives is what the range is about (a coefficient is large or small
+      // only against sqrt(k m)).
+      check_derived(n, prefix + "damping_Ns_per_m", "a damping ratio of", damping_ratio(s), kDampingRatioRange);
     }
 
     s.force_from =
@@ -345,25 +354,15 @@ class ModelReader {
                            prefix + "substructure");
     s.mass_from = s.force_from;
     if (const toml::node* n = t.get("floor")) s.mass_from = substructure_value(*n, prefix + "floor");
-
-    // The reverse derivations (reported by model_to_json, used by the analyses) can still
-    // overflow or underflow when the given values are extreme in opposite directions.
-    const double f = natural_frequency_hz(s);
-    const double zeta = damping_ratio(s);
-    if (!positive_finite(f) || !positive_finite(zeta)) {
-      const std::string story = prefix.substr(0, prefix.size() - 1);  // "story[2]"
-      fail(t.source(), story + ": mass_kg, stiffness and damping are out of range together " +
-                           "(natural frequency " + number_text(f) + " Hz, damping ratio " +
-                           number_text(zeta) + ")");
-    }
     return s;
   }
 
   void check_derived(const toml::node& n, const std::string& label, std::string_view what,
-                     double value, std::string_view unit) const {
-    if (positive_finite(value)) return;
+                     double value, const ValueRange& range) const {
+    if (in_range(value, range)) return;
     fail(n.source(), label + " = " + value_text(n) + " gives " + std::string(what) + " " +
-                         number_text(value) + " " + std::string(unit) + ", which is out of range");
+                         number_text(value) + (*range.unit ? std::string(" ") + range.unit : std::string()) +
+                         ", outside " + describe(range));
   }
 
   // Checks that need the whole frame: both substructures present, and coupled through a floor.
@@ -455,21 +454,13 @@ FrameModel parse_model(std::string_view toml_text, std::string_view source_name)
 }
 
 FrameModel load_model_file(const std::string& path) {
-  // ifstream happily "opens" a directory on Linux and then reads nothing; say what happened.
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw ModelFileError(path, 0, 0, "cannot read model file: it is a directory");
-
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int error = errno;  // set by the underlying open(2)
-    throw ModelFileError(path, 0, 0,
-                         "cannot open model file: " + std::generic_category().message(error));
+  std::string text;
+  try {
+    text = read_small_file(path, "model file");
+  } catch (const InputFileError& e) {
+    throw ModelFileError(path, 0, 0, e.what());
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ModelFileError(path, 0, 0, "cannot read model file: read error");
-  return parse_model(text.str(), path);
+  return parse_model(text, path);
 }
 
 nlohmann::json model_to_json(const FrameModel& model) {

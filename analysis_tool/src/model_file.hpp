@@ -48,7 +48,9 @@ class ModelFileError : public std::runtime_error {
 // Parses and validates a model; source_name labels messages and FrameModel::source.
 FrameModel parse_model(std::string_view toml_text, std::string_view source_name);
 
-// Reads the file at path and parses it; an unreadable file is a ModelFileError too.
+// Reads the file at path and parses it; an unreadable file, one that is not a regular file (a FIFO,
+// a device) or one over 16 MiB (read_small_file) is a ModelFileError too. Every value must lie in
+// its documented range (value_range.hpp, docs/cli.md "Value ranges").
 FrameModel load_model_file(const std::string& path);
 
 // The model as read, with each story's derived natural frequency and damping ratio.

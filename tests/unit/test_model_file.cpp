@@ -2,7 +2,11 @@
 #include "paths.hpp"
 #include "model_file.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -265,11 +269,51 @@ TEST(ModelFile, ErrorDerivedValueOutOfRange) {
   // (2 pi 1e200)^2 overflows a double although 1e200 itself is fine.
   CHECK_MODEL_ERROR(two_dof_with({{12, "frequency_hz = 1e200"}}),
                     "bad.toml:12:16:", "story[2].frequency_hz = 1e+200 gives a stiffness of inf");
-  // c / (2 sqrt(k m)) underflows to 0: no positive damping ratio.
-  CHECK_MODEL_ERROR(two_dof_with({{11, "mass_kg = 1e300"},
-                                  {12, "stiffness_N_per_m = 1e300"},
+  // c / (2 sqrt(k m)) underflows to 0: no damping ratio in range.
+  CHECK_MODEL_ERROR(two_dof_with({{11, "mass_kg = 1e9"},
+                                  {12, "stiffness_N_per_m = 1e13"},
                                   {13, "damping_Ns_per_m = 1e-300"}}),
-                    "bad.toml:10:1:", "story[2]: mass_kg, stiffness and damping are out of range");
+                    "bad.toml:13:20:", "story[2].damping_Ns_per_m = 1e-300 gives a damping ratio of 5e-312, outside [1e-06, 10]");
+}
+
+// Issue 16: stiffness 1e-300 N/m passed as "positive finite" and was analysed ("unstable
+// without delay"). Every value has a documented range (docs/cli.md, "Value ranges").
+TEST(ModelFile, ValuesOutsideTheirPhysicalRangeAreRefused) {
+  CHECK_MODEL_ERROR(two_dof_with({{12, "stiffness_N_per_m = 1e-300"}}), "bad.toml:12:21:",
+                    "story[2].stiffness_N_per_m must be in [1e-06, 1e+13] N/m (got 1e-300)");
+  CHECK_MODEL_ERROR(two_dof_with({{5, "mass_kg = 1e-7"}}), "bad.toml:5:11:",
+                    "story[1].mass_kg must be in [1e-06, 1e+09] kg (got 1e-07)");
+  CHECK_MODEL_ERROR(two_dof_with({{5, "mass_kg = 2e9"}}), "bad.toml:5:11:", "story[1].mass_kg must be in");
+  CHECK_MODEL_ERROR(two_dof_with({{13, "damping_ratio = 11"}}), "bad.toml:13:17:",
+                    "story[2].damping_ratio must be in [1e-06, 10] (got 11)");
+  CHECK_MODEL_ERROR(two_dof_with({{12, "frequency_hz = 1e-9"}}), "bad.toml:12:16:",
+                    "story[2].frequency_hz = 1e-09 gives a stiffness of");
+  CHECK_MODEL_ERROR(two_dof_with({{2, "dt_s = 10"}}), "bad.toml:2:8:", "integration.dt_s must be in [1e-06, 1] s (got 10)");
+  CHECK_MODEL_ERROR(two_dof_with({{2, "dt_s = 1e-300"}}), "bad.toml:2:8:", "integration.dt_s must be in");
+  CHECK_MODEL_ERROR(two_dof_with({{3, "lambda = 1000"}}), "bad.toml:3:10:", "integration.lambda must be in [1, 100] (got 1000)");
+  // The bounds themselves are in range.
+  CHECK_TRUE(parse_model(two_dof_with({{5, "mass_kg = 1e-6"}, {6, "stiffness_N_per_m = 1e-6"}, {11, "mass_kg = 1e9"},
+                                       {12, "stiffness_N_per_m = 1e13"}, {13, "damping_ratio = 10"}}),
+                         "edge.toml")
+                 .stories.size() == 2);
+}
+
+// Issue 16: /dev/zero was read for 33 s until bad_alloc, and a FIFO blocked for good.
+TEST(ModelFile, OnlyARegularFileOfAtMost16MiBIsRead) {
+  const std::string fifo = std::filesystem::temp_directory_path() / ("rths_model_fifo_" + std::to_string(::getpid()));
+  CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  const auto message_of = [](const std::string& path) {
+    try {
+      (void)load_model_file(path);
+    } catch (const ModelFileError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string fifo_message = message_of(fifo);
+  ::unlink(fifo.c_str());
+  STRCMP_EQUAL((fifo + ": cannot read model file: it is a FIFO (named pipe), not a regular file").c_str(), fifo_message.c_str());
+  STRCMP_EQUAL("/dev/zero: cannot read model file: it is a character device, not a regular file", message_of("/dev/zero").c_str());
 }
 
 TEST(ModelFile, ErrorSubstructureWord) {
