@@ -3,17 +3,21 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <limits>
+#include <set>
 #include <sstream>
+#include <string_view>
+#include <vector>
 #include <utility>
 
+#include "input_file.hpp"
 #include "rths/crypto/sha256.hpp"
 #include "rths/version.hpp"
 
@@ -114,8 +118,36 @@ class Reader {
   std::string context_;
 };
 
+// Every key the format has. Anything else is refused: a reader of the file would take it for
+// part of the limit (a "trip_threshold_ms" the firmware never sees), or it is a typo of a key.
+constexpr std::array<std::string_view, 19> kKnownKeys{
+    "format_version", "tool_version", "method",           "pade_order",     "critical_mode",
+    "story_count",    "tau_cr_s",     "omega_cr_rad_s",   "margin_s",       "trip_threshold_s",
+    "dt_s",           "lambda",       "substeps",         "command_order",  "target_latency_ticks",
+    "model_sha256",   "integrity_sha256", "provenance",   "note"};
+
+// trip_threshold_s is derived (tau_cr_s - margin_s), so the digest leaves it out; but it is the
+// number a person reads. One that disagrees with the sealed values misleads them: refused. The
+// writer's value is exact; 1e-12 relative leaves room for one typed by hand from the decimals.
+void check_trip_threshold(const Reader& r, const json& j, const limit::LimitArtifact& a) {
+  const auto it = j.find("trip_threshold_s");
+  if (it == j.end()) return;
+  if (!it->is_number()) r.fail_key("trip_threshold_s", "must be a number");
+  const double given = it->get<double>();
+  const double derived = a.trip_threshold_s();
+  const double tolerance = 1e-12 * std::max(std::abs(a.tau_cr_s), std::abs(a.margin_s));
+  if (std::abs(given - derived) <= tolerance) return;
+  char text[200];
+  std::snprintf(text, sizeof text, "is %.17g s, but tau_cr_s - margin_s = %.17g - %.17g = %.17g s", given, a.tau_cr_s,
+                a.margin_s, derived);
+  r.fail_key("trip_threshold_s", std::string(text) + " (the firmware trips at the latter; regenerate the file with rths-analyze limit)");
+}
+
 limit::LimitArtifact read_artifact(const json& j, std::string context) {
   const Reader r(j, std::move(context));
+  for (const auto& item : j.items())
+    if (std::find(kKnownKeys.begin(), kKnownKeys.end(), item.key()) == kKnownKeys.end())
+      r.fail("unknown key '" + item.key() + "' (a limit artifact has only the keys rths-analyze limit writes)");
   limit::LimitArtifact a{};
 
   a.format_version = r.unsigned_integer<std::uint32_t>("format_version");
@@ -161,6 +193,7 @@ limit::LimitArtifact read_artifact(const json& j, std::string context) {
   }
   a.model_sha256 = r.digest("model_sha256");
   a.integrity_sha256 = r.digest("integrity_sha256");
+  check_trip_threshold(r, j, a);
   return a;
 }
 
@@ -278,17 +311,31 @@ limit::LimitArtifact limit_from_json(const nlohmann::json& object) {
 
 limit::LimitArtifact read_limit_file(const std::string& path) {
   const std::string context = "limit file '" + path + "'";
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LimitFileError(context + ": cannot open: " + std::strerror(errno));
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw LimitFileError(context + ": read error");
+  std::string text;
+  try {
+    text = read_small_file(path, "the file");
+  } catch (const InputFileError& e) {
+    throw LimitFileError(context + ": " + e.what());
+  }
   return parse_limit_text(text, context);
 }
 
 limit::LimitArtifact parse_limit_text(std::string_view text, const std::string& context) {
+  // A key given twice: the parser keeps the last, a person reads the first (a "margin_s": 0.0 put
+  // before the real one). Refused, in any object of the file. One set of keys per open object.
+  std::vector<std::set<std::string>> open_objects;
+  const auto refuse_duplicates = [&](int /*depth*/, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    if (event == Event::object_start) open_objects.emplace_back();
+    if (event == Event::object_end && !open_objects.empty()) open_objects.pop_back();
+    if (event == Event::key && !open_objects.empty() && !open_objects.back().insert(parsed.get<std::string>()).second)
+      throw LimitFileError(context + ": key '" + parsed.get<std::string>() +
+                           "' appears twice in one object (which one is meant? give each key once)");
+    return true;
+  };
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
+    j = nlohmann::json::parse(text, refuse_duplicates);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a number too large
     throw LimitFileError(context + ": not valid JSON: " + e.what());
   }

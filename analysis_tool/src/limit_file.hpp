@@ -25,7 +25,7 @@ class LimitFileError : public std::runtime_error {
 
 // JSON text form. Keys: format_version, tool_version, method ("discrete-pade" /
 // "discrete-exact"), pade_order (null for discrete-exact), critical_mode, story_count,
-// tau_cr_s, omega_cr_rad_s, margin_s, trip_threshold_s (derived, ignored when read back),
+// tau_cr_s, omega_cr_rad_s, margin_s, trip_threshold_s (derived: tau_cr_s - margin_s),
 // dt_s, lambda, model_sha256 and integrity_sha256 (64 lowercase hex digits), provenance (the
 // given value, verbatim) and note (says provenance is not covered by the integrity digest).
 // Doubles are written with enough digits to read back to the same bits.
@@ -35,15 +35,18 @@ nlohmann::json limit_to_json(const limit::LimitArtifact& artifact,
                              const nlohmann::json& provenance);
 
 // Inverse of limit_to_json. Checks presence, type and range of every key (integers must be
-// integers that fit their field; tool_version at most 15 characters; digests 64 hex digits)
-// but not the values' meaning or the integrity digest. Throws LimitFileError naming the key.
+// integers that fit their field; tool_version at most 15 characters; digests 64 hex digits),
+// refuses a key the format does not have, and a trip_threshold_s (optional, not sealed) that
+// disagrees with tau_cr_s - margin_s by more than 1e-12 relative, naming both values. It does not
+// check the values' meaning or the integrity digest. Throws LimitFileError naming the key.
 limit::LimitArtifact limit_from_json(const nlohmann::json& object);
 
-// Reads and parses a JSON limit file. Throws LimitFileError naming the path (and the key, for
-// content errors).
+// Reads and parses a JSON limit file: a regular file of at most 16 MiB (read_small_file). Throws
+// LimitFileError naming the path (and the key, for content errors).
 limit::LimitArtifact read_limit_file(const std::string& path);
 
 // The same from a limit file's text; `context` names it in the errors (e.g. "limit file 'x.json'").
+// A key given twice in one object is refused (the JSON parser would keep the last).
 limit::LimitArtifact parse_limit_text(std::string_view text, const std::string& context);
 
 // A self-contained C++20 header defining

@@ -1,7 +1,8 @@
 // The limit-artifact loader (analysis_tool/src/limit_file.hpp) on arbitrary text. A bad file may
 // only ever raise LimitFileError naming the file. An artifact it accepts must survive the trip back
 // to JSON bit for bit, and the firmware's arming check must give a defined answer for it (it
-// reads the artifact exactly as the controller will).
+// reads the artifact exactly as the controller will). The same artifact with a duplicated key is
+// refused.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -24,6 +25,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // Every value the loader accepts is finite (JSON has no NaN), so it goes back to JSON.
   const nlohmann::json again = rths::analysis::limit_to_json(a, nlohmann::json::object());
   const rths::limit::LimitArtifact b = rths::analysis::limit_from_json(again);
+  // The same artifact with a key given twice (a fake margin before the real one) is refused.
+  const std::string twice = "{\"margin_s\": 0.0, " + again.dump().substr(1);
+  try {
+    (void)rths::analysis::parse_limit_text(twice, "limit file 'fuzz.json'");
+    RTHS_FUZZ_CHECK(false);
+  } catch (const rths::analysis::LimitFileError& e) {
+    RTHS_FUZZ_CHECK(std::string_view(e.what()).find("'margin_s' appears twice") != std::string_view::npos);
+  }
   RTHS_FUZZ_CHECK(std::memcmp(&a.integrity_sha256, &b.integrity_sha256, sizeof a.integrity_sha256) == 0);
   RTHS_FUZZ_CHECK(std::memcmp(&a.model_sha256, &b.model_sha256, sizeof a.model_sha256) == 0);
   RTHS_FUZZ_CHECK(std::memcmp(&a.tau_cr_s, &b.tau_cr_s, sizeof(double)) == 0);

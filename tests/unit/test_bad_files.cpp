@@ -2,11 +2,15 @@
 // "Bad input files"): each must end with a non-zero exit, a message that names the file and what is
 // wrong, and no output file of the run left behind (not even an empty or partial one).
 
+#include <sys/stat.h>
+
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "paths.hpp"
@@ -74,13 +78,19 @@ TEST_GROUP(BadFiles) {
 TEST(BadFiles, LimitArtifactTruncatedCorruptedOrForAnotherModel) {
   const std::string good = limit_for(kModel, "good.json");
   const std::string text = read_file(good);
-  const std::string truncated = dir + "/truncated.json", corrupted = dir + "/corrupted.json";
+  const std::string truncated = dir + "/truncated.json", corrupted = dir + "/corrupted.json", tau = dir + "/tau.json";
   write(truncated, text.substr(0, text.size() / 2));
-  // One digit of tau_cr changed: still valid JSON, no longer what rths-analyze sealed.
-  const std::size_t at = text.rfind("\"tau_cr_s\": ") + 14;  // the top-level key (after "provenance")
-  std::string edited = text;
-  edited[at] = edited[at] == '9' ? '1' : static_cast<char>(edited[at] + 1);
-  write(corrupted, edited);
+  // One digit of a sealed value changed: still valid JSON, no longer what rths-analyze sealed.
+  const auto edit_digit = [&text](const std::string& key) {
+    std::size_t at = text.find("\n  \"" + key + "\": ") + key.size() + 9;  // the top-level key (indented by 2)
+    while (text[at] < '0' || text[at] > '9') ++at;  // a digit after the first two characters
+    std::string edited = text;
+    edited[at] = edited[at] == '9' ? '1' : static_cast<char>(edited[at] + 1);
+    return edited;
+  };
+  write(corrupted, edit_digit("omega_cr_rad_s"));
+  // tau_cr_s: it now disagrees with trip_threshold_s, which the reader refuses first (issue 16).
+  write(tau, edit_digit("tau_cr_s"));
   const std::string other = limit_for(kOtherModel, "other_model.json");
 
   const std::string sim = "emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.002 --mode rig --interlock on --limit ";
@@ -90,6 +100,7 @@ TEST(BadFiles, LimitArtifactTruncatedCorruptedOrForAnotherModel) {
        {std::tuple{rths::test::kSimExe, sim, sim_outputs(), 2}, std::tuple{rths::test::kControllerExe, ctl, controller_outputs(), 3}}) {
     CHECK_REFUSED(run_exe(exe, args + "'" + truncated + "' " + outputs), 2, "truncated.json", "not valid JSON");
     CHECK_REFUSED(run_exe(exe, args + "'" + corrupted + "' " + outputs), refused, "corrupted.json", "integrity digest does not match");
+    CHECK_REFUSED(run_exe(exe, args + "'" + tau + "' " + outputs), 2, "tau.json", "key 'trip_threshold_s' is ");
     CHECK_REFUSED(run_exe(exe, args + "'" + other + "' " + outputs), refused, "other_model.json", "different structural model");
   }
 }
@@ -133,5 +144,44 @@ TEST(BadFiles, GroundMotionBadHeaderNonMonotonicOrTooFine) {
     CHECK_REFUSED(run_exe(rths::test::kSimExe, "emulate '" + kModel + "' --excitation '" + file + "' --delay-s 0.002 --interlock off" + tick + " " + sim_outputs()), 2, name, what);
     CHECK_REFUSED(run_exe(rths::test::kControllerExe, "'" + kModel + "' --can rthsnone0 --interlock off --excitation '" + file + "'" + tick + " " + controller_outputs()), 2, name, what);
     CHECK_REFUSED(run_exe(rths::test::kActuatorExe, "'" + kModel + "' --can rthsnone0 --delay-s 0.002 --excitation '" + file + "'" + tick + " " + actuator_outputs()), 2, name, what);
+  }
+}
+
+// Issue 16: a duplicate key (a fake "margin_s": 0.0 before the real one), an unknown key, and
+// model or limit files that are no regular file (/dev/zero ran 30 s into bad_alloc, a FIFO hung)
+// or larger than 16 MiB, through every program that reads them.
+TEST(BadFiles, LimitWithADuplicateOrUnknownKeyAndFilesThatAreNotSmallRegularFiles) {
+  const std::string good = limit_for(kModel, "good.json");
+  const std::string text = read_file(good);
+  const std::string duplicate = dir + "/duplicate.json", unknown = dir + "/unknown.json", fifo = dir + "/fifo",
+                    big = dir + "/big";
+  write(duplicate, "{\n  \"margin_s\": 0.0," + text.substr(1));
+  write(unknown, "{\n  \"trip_threshold_ms\": 0.0," + text.substr(1));
+  CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  write(big, "");
+  fs::resize_file(big, (std::uintmax_t{16} << 20) + 1);  // sparse: costs no disk
+
+  const std::string sim = "emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.002 --mode rig --limit ";
+  const std::string ctl = "'" + kModel + "' --can rthsnone0 --excitation sine-sweep --limit ";
+  for (const auto& [exe, args, outputs] : {std::tuple{rths::test::kSimExe, sim, sim_outputs()},
+                                           std::tuple{rths::test::kControllerExe, ctl, controller_outputs()}}) {
+    CHECK_REFUSED(run_exe(exe, args + "'" + duplicate + "' " + outputs), 2, "duplicate.json", "key 'margin_s' appears twice");
+    CHECK_REFUSED(run_exe(exe, args + "'" + unknown + "' " + outputs), 2, "unknown.json", "unknown key 'trip_threshold_ms'");
+    CHECK_REFUSED(run_exe(exe, args + "/dev/zero " + outputs), 2, "/dev/zero", "cannot read the file: it is a character device");
+    CHECK_REFUSED(run_exe(exe, args + "'" + fifo + "' " + outputs), 2, "fifo", "it is a FIFO (named pipe), not a regular file");
+    CHECK_REFUSED(run_exe(exe, args + "'" + big + "' " + outputs), 2, "big", "it is 16777217 bytes, over the limit of 16777216 bytes");
+  }
+
+  const std::string sim_args = " --excitation sine-sweep --delay-s 0.002 " + sim_outputs();
+  const std::string ctl_args = " --can rthsnone0 --excitation sine-sweep --interlock off " + controller_outputs();
+  const std::string act_args = " --can rthsnone0 --excitation sine-sweep --delay-s 0.002 " + actuator_outputs();
+  const std::string ana_args = " --margin-s 0.001 --out '" + out + "/limit.json'";
+  for (const auto& [file, what] : {std::pair{std::string("/dev/zero"), std::string("cannot read model file: it is a character device")},
+                                   std::pair{fifo, std::string("cannot read model file: it is a FIFO")},
+                                   std::pair{big, std::string("cannot read model file: it is 16777217 bytes")}}) {
+    CHECK_REFUSED(run_exe(rths::test::kAnalyzeExe, "limit '" + file + "'" + ana_args), 2, file, what);
+    CHECK_REFUSED(run_exe(rths::test::kSimExe, "emulate '" + file + "'" + sim_args), 2, file, what);
+    CHECK_REFUSED(run_exe(rths::test::kControllerExe, "'" + file + "'" + ctl_args), 2, file, what);
+    CHECK_REFUSED(run_exe(rths::test::kActuatorExe, "'" + file + "'" + act_args), 2, file, what);
   }
 }

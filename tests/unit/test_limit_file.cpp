@@ -1,6 +1,7 @@
 // The limit artifact's JSON and C++ header forms (analysis_tool/src/limit_file.*): keys, exact
 // round trips of every double, the errors that name the key or path, atomic writes, and a generated
 // header that compiles to the same artifact.
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -204,8 +205,66 @@ TEST(LimitFile, IntegerValuedDoublesMayBeWrittenAsIntegers) {
 TEST(LimitFile, ReaderDoesNotVerifyIntegrity) {
   nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
   j["tau_cr_s"] = 1.0;
+  j["trip_threshold_s"] = 1.0 - j["margin_s"].get<double>();  // edited consistently
   const LimitArtifact edited = rths::analysis::limit_from_json(j);
   CHECK_TRUE(arm(edited) == ArmCheck::integrity_mismatch);
+}
+
+// Issue 16: the parser kept the last of two equal keys; a person reads the first.
+TEST(LimitFile, ADuplicateKeyIsRefusedNamingIt) {
+  const std::string good = rths::analysis::limit_to_json(valid_artifact(), {{"model_file", "m.toml"}}).dump(2);
+  CHECK_TRUE(same_bits(valid_artifact(), rths::analysis::parse_limit_text(good, "limit file 'ok.json'")));
+  // A fake margin put before the real one, at the top level and inside provenance.
+  const std::string top = "{\n  \"margin_s\": 0.0," + good.substr(1);
+  std::string message = limit_error([&] { rths::analysis::parse_limit_text(top, "limit file 'dup.json'"); });
+  CHECK_TEXT(contains(message, "limit file 'dup.json': key 'margin_s' appears twice"), message.c_str());
+  std::string nested = good;
+  nested.replace(nested.find("\"model_file\""), 0, "\"model_file\": \"other.toml\", ");
+  message = limit_error([&] { rths::analysis::parse_limit_text(nested, "limit file 'dup.json'"); });
+  CHECK_TEXT(contains(message, "key 'model_file' appears twice"), message.c_str());
+  // The same name in two different objects is no duplicate.
+  const std::string apart = rths::analysis::limit_to_json(valid_artifact(), {{"margin_s", "as given"}}).dump();
+  CHECK_TRUE(same_bits(valid_artifact(), rths::analysis::parse_limit_text(apart, "limit file 'ok.json'")));
+}
+
+TEST(LimitFile, AnUnknownKeyIsRefusedNamingIt) {
+  nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
+  j["trip_threshold_ms"] = 11.3;
+  const std::string message = limit_error([&] { rths::analysis::limit_from_json(j); });
+  CHECK_TEXT(contains(message, "unknown key 'trip_threshold_ms'"), message.c_str());
+}
+
+TEST(LimitFile, ATripThresholdThatDisagreesIsRefusedNamingBothValues) {
+  const LimitArtifact a = valid_artifact();
+  nlohmann::json j = rths::analysis::limit_to_json(a, nullptr);
+  CHECK_TRUE(arm(rths::analysis::limit_from_json(j)) == ArmCheck::ok);  // as written: exact
+  j["trip_threshold_s"] = a.trip_threshold_s() + 1e-4;  // edited by hand: the digest does not cover it
+  const std::string message = limit_error([&] { rths::analysis::limit_from_json(j); });
+  char derived[64];
+  std::snprintf(derived, sizeof derived, "%.17g s", a.trip_threshold_s());
+  CHECK_TEXT(contains(message, "key 'trip_threshold_s' is "), message.c_str());
+  CHECK_TEXT(contains(message, derived), message.c_str());
+  CHECK_TEXT(contains(message, "tau_cr_s - margin_s"), message.c_str());
+  j["trip_threshold_s"] = "soon";
+  CHECK_TRUE(contains(limit_error([&] { rths::analysis::limit_from_json(j); }), "'trip_threshold_s' must be a number"));
+}
+
+// Issue 16: /dev/zero was read for 28 s until bad_alloc; a FIFO blocked the read for good.
+TEST(LimitFile, OnlyARegularFileOfAtMost16MiBIsRead) {
+  const TempDir dir;
+  const std::string fifo = dir.file("limit.fifo");
+  CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  std::string message = limit_error([&] { rths::analysis::read_limit_file(fifo); });
+  CHECK_TEXT(contains(message, "limit file '" + fifo + "': cannot read the file: it is a FIFO"), message.c_str());
+  message = limit_error([] { rths::analysis::read_limit_file("/dev/zero"); });
+  CHECK_TEXT(contains(message, "'/dev/zero': cannot read the file: it is a character device"), message.c_str());
+  message = limit_error([&] { rths::analysis::read_limit_file(dir.path()); });
+  CHECK_TEXT(contains(message, "it is a directory"), message.c_str());
+  // Sparse: 16 MiB + 1 byte on disk costs nothing, and is refused before it is read.
+  const std::string big = dir.write("big.json", "");
+  fs::resize_file(big, (std::uintmax_t{16} << 20) + 1);
+  message = limit_error([&] { rths::analysis::read_limit_file(big); });
+  CHECK_TEXT(contains(message, "it is 16777217 bytes, over the limit of 16777216 bytes"), message.c_str());
 }
 
 TEST(LimitFile, WriteAndReadFile) {
