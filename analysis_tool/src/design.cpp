@@ -1,5 +1,6 @@
 #include "design.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -41,6 +42,15 @@ const char* to_string(DesignParameter p) {
   return "?";
 }
 
+const ValueRange& parameter_range(DesignParameter p) {
+  switch (p) {
+    case DesignParameter::mass: return kMassRange;
+    case DesignParameter::stiffness: return kStiffnessRange;
+    case DesignParameter::damping_ratio: return kDampingRatioRange;
+  }
+  return kMassRange;
+}
+
 double parameter_value(const FrameModel& model, int story, DesignParameter p) {
   const model::Story& s = model.stories.at(static_cast<std::size_t>(story - 1));
   switch (p) {
@@ -73,11 +83,21 @@ FrameModel with_parameter(const FrameModel& model, int story, DesignParameter p,
 DesignResult design(const FrameModel& model, const DesignRequest& req) {
   if (req.story < 1 || req.story > static_cast<int>(model.stories.size()))
     throw std::invalid_argument("--story must be 1.." + std::to_string(model.stories.size()));
-  if (!(req.target_tau_s > 0.0)) throw std::invalid_argument("the target critical delay must be positive");
+  // Bounded: the critical delay is searched up to max(1 s, 10 x target), and a target of 1e6 s
+  // made that search run out of memory.
+  require_in_range("--target-tau-s", req.target_tau_s, kDesignTargetTauRange);
+  const ValueRange& allowed = parameter_range(req.parameter);
   const double v0 = parameter_value(model, req.story, req.parameter);
-  const double lo = req.lo > 0.0 ? req.lo : v0 / 100.0;
-  const double hi = req.hi > 0.0 ? req.hi : v0 * 100.0;
-  if (!(lo < hi)) throw std::invalid_argument("the search range must have lo < hi");
+  double lo = std::max(v0 / 100.0, allowed.lo), hi = std::min(v0 * 100.0, allowed.hi);
+  if (req.range) {
+    lo = require_in_range("--range LO", req.range->first, allowed);
+    hi = require_in_range("--range HI", req.range->second, allowed);
+  }
+  if (!(lo < hi)) {
+    std::ostringstream o;
+    o << "--range LO,HI must have LO < HI (got " << lo << "," << hi << ")";
+    throw std::invalid_argument(o.str());
+  }
 
   // Bracket on a log grid: the first sign change of tau_cr(value) - target.
   const int n = 64;

@@ -2,10 +2,13 @@
 // Inverse problem: the value of one story parameter that gives a target critical delay, e.g.
 // the numerical mass that sets tau_cr of an experiment (the paper's cases C-1..C-10).
 
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "critical_delay.hpp"
 #include "model_file.hpp"
+#include "value_range.hpp"
 
 namespace rths::analysis {
 
@@ -22,7 +25,8 @@ struct DesignRequest {
   DesignParameter parameter = DesignParameter::mass;
   double target_tau_s = 0.0;
   DelayModel method;           // the method whose tau_cr is matched
-  double lo = 0.0, hi = 0.0;   // search range; 0: value/100 .. value*100
+  // Search range [lo, hi]; none: value/100 .. value*100, within the parameter's range.
+  std::optional<std::pair<double, double>> range;
 };
 
 struct DesignResult {
@@ -37,11 +41,15 @@ class DesignError : public std::runtime_error {
 };
 
 // Brackets the target on a log grid of the range, then bisects to 1e-10 relative in tau.
-// Throws DesignError when the target is not reached in the range (naming the range it covers).
+// Throws std::invalid_argument (ValueRangeError) for a target outside kDesignTargetTauRange or a
+// range outside the parameter's (parameter_range) or with lo >= hi, and DesignError when the
+// target is not reached in the range (naming the range it covers).
 DesignResult design(const FrameModel& model, const DesignRequest& req);
 
 // The model with one story parameter changed (see DesignParameter for what is kept).
 FrameModel with_parameter(const FrameModel& model, int story, DesignParameter p, double value);
 double parameter_value(const FrameModel& model, int story, DesignParameter p);
+// The values a model file may give the parameter (value_range.hpp): the design searches no wider.
+const ValueRange& parameter_range(DesignParameter p);
 
 }  // namespace rths::analysis

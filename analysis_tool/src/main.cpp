@@ -24,6 +24,7 @@
 #include "rate_options.hpp"
 #include "rths/version.hpp"
 #include "sweep.hpp"
+#include "value_range.hpp"
 
 namespace {
 
@@ -111,9 +112,7 @@ int multi_rate_report(const FrameModel& m, const MultiRateLoop& loop, bool json)
 }
 
 double effective_dt(const FrameModel& m, const std::optional<double>& dt) {
-  if (!dt) return m.integration.dt_s;
-  if (!(*dt > 0.0) || !std::isfinite(*dt)) throw BadInput("--dt must be a positive finite number of seconds");
-  return *dt;
+  return dt ? require_in_range("--dt", *dt, kTimeStepRange) : m.integration.dt_s;
 }
 
 std::string format_seconds(double s) {
@@ -130,15 +129,18 @@ void write_or_fail(const std::string& dir, const OutputFiles& files) {
   }
 }
 
-void render(const std::string& dir, const std::vector<std::string>& scripts) {
+// The plots join the set before it is written: a plot that cannot be drawn (an overdamped model
+// has no locus to draw) is left out with a warning, never written as an empty PNG.
+OutputFiles with_plots(OutputFiles files, const std::vector<std::string>& scripts, const std::string& dir) {
   if (!gnuplot_available()) {
     std::cerr << "rths-analyze: warning: gnuplot not found (scripts/setup.sh installs gnuplot-nox); CSV data and "
                  "plot scripts are in "
               << dir << ", PNG plots were not made\n";
-    return;
+    return files;
   }
-  for (const std::string& s : scripts)
-    if (!run_gnuplot(dir, s)) std::cerr << "rths-analyze: warning: gnuplot failed on " << dir << "/" << s << " (see gnuplot.log)\n";
+  std::istringstream problems(render_into(files, scripts));
+  for (std::string line; std::getline(problems, line);) std::cerr << "rths-analyze: warning: " << line << "\n";
+  return files;
 }
 
 int run(int argc, char** argv) {
@@ -286,25 +288,27 @@ int run(int argc, char** argv) {
     LocusOptions lo;
     lo.dt_s = effective_dt(m, dt);
     lo.pade_order = pade_order;
-    lo.tau_max_s = tau_max;
+    // Not given: 1.5 x the largest tau_cr. Given: in range, never replaced by that default.
+    lo.tau_max_s = loc->count("--tau-max-s") > 0 ? require_in_range("--tau-max-s", tau_max, kLocusTauMaxRange) : 0.0;
     lo.steps = steps;
     if (pade_order < 1 || pade_order > kMaxPadeOrder) throw BadInput("--pade-order must be 1..6");
     const LocusData d = compute_locus(m, lo);
-    write_or_fail(out_dir, locus_outputs(m, d));
-    render(out_dir, locus_plot_scripts());
+    write_or_fail(out_dir, with_plots(locus_outputs(m, d), locus_plot_scripts(), out_dir));
     std::cout << critical_delay_table(m, d.critical) << "wrote " << out_dir << "/{poles_*.csv, mode_tracks.csv, damping.csv, *.png}\n";
     return kOk;
   }
   if (*swp) {
-    auto positive = [](const std::vector<double>& v, const char* name) {
+    auto each_in = [](const std::vector<double>& v, const char* name, const ValueRange& r) {
       if (v.empty()) throw BadInput(std::string(name) + " needs at least one value");
-      for (double x : v)
-        if (!(x > 0.0) || !std::isfinite(x)) throw BadInput(std::string(name) + " values must be positive and finite");
+      for (double x : v) require_in_range(name, x, r);
     };
-    positive(sw.ratios, "--ratio");
-    positive(sw.zetas, "--zeta");
-    positive(sw.dts, "--dt");
-    positive({sw.omega_min, sw.omega_max, sw.mass_ratio, sw.lambda}, "--omega-min/--omega-max/--mass-ratio/--lambda");
+    each_in(sw.ratios, "--ratio", kSweepRatioRange);
+    each_in(sw.zetas, "--zeta", kDampingRatioRange);
+    each_in(sw.dts, "--dt", kTimeStepRange);
+    require_in_range("--omega-min", sw.omega_min, kSweepOmegaRange);
+    require_in_range("--omega-max", sw.omega_max, kSweepOmegaRange);
+    require_in_range("--mass-ratio", sw.mass_ratio, kSweepMassRatioRange);
+    require_in_range("--lambda", sw.lambda, kLambdaRange);
     if (sw.omega_max < sw.omega_min) throw BadInput("--omega-max must not be below --omega-min");
     if (sw.pade_order < 1 || sw.pade_order > kMaxPadeOrder) throw BadInput("--pade-order must be 1..6");
     int last_pct = -1;
@@ -316,8 +320,7 @@ int run(int argc, char** argv) {
       }
     });
     if (!quiet) std::fputc('\n', stderr);
-    write_or_fail(out_dir, sweep_outputs(sw, rows));
-    render(out_dir, sweep_plot_scripts());
+    write_or_fail(out_dir, with_plots(sweep_outputs(sw, rows), sweep_plot_scripts(), out_dir));
     std::printf("sweep: %zu results written to %s/sweep.csv\n", rows.size(), out_dir.c_str());
     return kOk;
   }
@@ -327,7 +330,8 @@ int run(int argc, char** argv) {
     req.story = story;
     req.parameter = parse_design_parameter(parameter);
     req.method = select_methods(design_method, pade_order, effective_dt(m, dt)).front();
-    if (range.size() == 2) req.lo = range[0], req.hi = range[1];
+    for (double t : targets) require_in_range("--target-tau-s", t, kDesignTargetTauRange);
+    if (range.size() == 2) req.range = {range[0], range[1]};
     nlohmann::json doc;
     doc["model"] = model_to_json(m);
     doc["story"] = story;
@@ -382,6 +386,10 @@ int main(int argc, char** argv) {
     return report(e, kWriteFailed);
   } catch (const NoAnswer& e) {
     return report(e, kNoAnswer);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "rths-analyze: out of memory: the computation asked for more memory than the machine has; "
+                 "check the option values against their ranges (docs/cli.md)\n";
+    return kInternal;
   } catch (const std::exception& e) {
     return report(e, kInternal);
   }

@@ -1,6 +1,13 @@
 #include "plot.hpp"
 
+#include <stdlib.h>  // mkdtemp
+
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace rths::analysis {
 namespace {
@@ -9,6 +16,14 @@ std::string shell_quote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
   return out + "'";
+}
+
+// The first line of a file, for a message ("" when it cannot be read).
+std::string first_line(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  return line;
 }
 
 }  // namespace
@@ -20,6 +35,36 @@ bool run_gnuplot(const std::string& dir, const std::string& script_name) {
   const bool ok = std::system(cmd.c_str()) == 0;
   if (ok) std::system(("rm -f " + shell_quote(dir + "/gnuplot.log")).c_str());
   return ok;
+}
+
+std::string render_into(OutputFiles& files, const std::vector<std::string>& scripts) {
+  namespace fs = std::filesystem;
+  if (!gnuplot_available()) return {};
+  std::string tmpl = (fs::temp_directory_path() / "rths_plot_XXXXXX").string();
+  if (::mkdtemp(tmpl.data()) == nullptr) return "could not make a scratch directory for the plots: " + std::string(std::strerror(errno)) + "\n";
+  const fs::path scratch = tmpl;
+  std::string problems;
+  try {
+    for (const auto& [name, content] : files) std::ofstream(scratch / name, std::ios::binary) << content;
+    for (const std::string& script : scripts) {
+      const bool ok = run_gnuplot(scratch.string(), script);
+      if (!ok) problems += "gnuplot failed on " + script + ": " + first_line(scratch / "gnuplot.log") + "\n";
+    }
+    for (const fs::directory_entry& e : fs::directory_iterator(scratch)) {
+      if (e.path().extension() != ".png") continue;
+      const std::string png = e.path().filename().string();
+      std::ifstream in(e.path(), std::ios::binary);
+      std::ostringstream bytes;
+      bytes << in.rdbuf();
+      if (bytes.str().empty()) problems += png + " would be empty (nothing to plot): not written\n";
+      else files.emplace_back(png, bytes.str());
+    }
+  } catch (const std::exception& e) {
+    problems += std::string("plots not made: ") + e.what() + "\n";
+  }
+  std::error_code ignored;
+  fs::remove_all(scratch, ignored);
+  return problems;
 }
 
 std::string gp_quote(const std::string& text) {

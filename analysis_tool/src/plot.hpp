@@ -3,6 +3,9 @@
 // to its CSV data, so a person can edit and re-run it, then rendered to PNG.
 
 #include <string>
+#include <vector>
+
+#include "output_dir.hpp"
 
 namespace rths::analysis {
 
@@ -11,6 +14,13 @@ bool gnuplot_available();
 
 // Runs `gnuplot script_name` inside dir. Returns false (and leaves the script) on failure.
 bool run_gnuplot(const std::string& dir, const std::string& script_name);
+
+// Renders the plots of an output set before it is written, so that they are part of it: the set's
+// files go to a scratch directory, each script in `scripts` (names among files) runs there, and
+// every non-empty PNG made is added to files. A script that fails, or a PNG it leaves empty (no
+// point to draw), adds nothing: its message is returned, one per line, "" when all were drawn or
+// gnuplot is not installed (the caller says so). The scratch directory is removed.
+std::string render_into(OutputFiles& files, const std::vector<std::string>& scripts);
 
 // A gnuplot string literal for text (quotes and backslashes escaped).
 std::string gp_quote(const std::string& text);

@@ -18,16 +18,19 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <new>
 #include <nlohmann/json.hpp>
 
 #include "actuator_node.hpp"
 #include "excitation.hpp"
+#include "excitation_tick.hpp"
 #include "model_file.hpp"
 #include "specimen.hpp"
 #include "rths/hal/linux/candump_log_writer.hpp"
 #include "rths/hal/linux/linux_monotonic_clock.hpp"
 #include "rths/hal/linux/socketcan_port.hpp"
 #include "rths/version.hpp"
+#include "value_range.hpp"
 
 namespace {
 
@@ -128,7 +131,10 @@ int run(int argc, char** argv) {
 
   const analysis::FrameModel model = analysis::load_model_file(model_path);
   sim::ActuatorNodeConfig cfg;
-  cfg.dt_s = dt > 0.0 ? dt : model.integration.dt_s;
+  // Given, a value is used or refused, never replaced by the default it resembles (--dt 0).
+  cfg.dt_s = app.count("--dt") > 0 ? analysis::require_in_range("--dt", dt, analysis::kTimeStepRange) : model.integration.dt_s;
+  if (app.count("--scale-g") > 0) analysis::require_in_range("--scale-g", scale_g, analysis::kScaleGRange);
+  if (const std::string e = sim::excitation_tick_error(excitation, cfg.dt_s); !e.empty()) throw BadInput(e);
   cfg.actuator.delay_s = delay;
   cfg.actuator = parse_dynamics(dynamics, cfg.actuator);
   cfg.actuator.jitter_s = jitter;
@@ -170,8 +176,11 @@ int run(int argc, char** argv) {
     if (v.size() != 2) throw BadInput("--force-offset takes S,N");
     cfg.faults.force_offset_at_s = v[0], cfg.faults.force_offset_N = v[1];
   }
-  if (force_lsb > 0.0) cfg.protocol.scaling.force_lsb_n = force_lsb;
-  if (disp_lsb > 0.0) cfg.protocol.scaling.displacement_lsb_m = disp_lsb;
+  if (app.count("--force-lsb-n") > 0)
+    cfg.protocol.scaling.force_lsb_n = analysis::require_in_range("--force-lsb-n", force_lsb, analysis::kForceLsbRange);
+  if (app.count("--displacement-lsb-m") > 0)
+    cfg.protocol.scaling.displacement_lsb_m =
+        analysis::require_in_range("--displacement-lsb-m", disp_lsb, analysis::kDisplacementLsbRange);
   cfg.protocol.actuator_count = static_cast<std::uint8_t>(sim::Specimen(model.stories).interface_stories());
   if (const std::string e = sim::validate(cfg, model.stories); !e.empty()) throw BadInput(model_path + ": " + e);
 
@@ -269,6 +278,10 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "rths-actuator: out of memory before the run started; check the option values against their "
+                         "ranges (docs/cli.md)\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rths-actuator: %s\n", e.what());
     return 2;

@@ -22,12 +22,14 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "compensation_option.hpp"
 #include "rate_options.hpp"
 #include "excitation.hpp"
+#include "excitation_tick.hpp"
 #include "limit_file.hpp"
 #include "model_file.hpp"
 #include "rths/control/controller_node.hpp"
@@ -40,6 +42,7 @@
 #include "rths/hal/linux/socketcan_port.hpp"
 #include "rths/protocol/layout.hpp"
 #include "rths/version.hpp"
+#include "value_range.hpp"
 
 namespace {
 
@@ -406,9 +409,11 @@ int run(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : kBadInput;
   }
   s.model = analysis::load_model_file(model_path);
-  if (s.dt == 0.0) s.dt = s.model.integration.dt_s;
-  if (!(s.dt > 0.0) || !std::isfinite(s.dt)) throw BadInput("--dt must be positive");
+  // Given, a value is used or refused, never replaced by the default it resembles (--dt 0).
+  s.dt = app.count("--dt") > 0 ? analysis::require_in_range("--dt", s.dt, analysis::kTimeStepRange) : s.model.integration.dt_s;
   s.model.integration.dt_s = s.dt;
+  if (app.count("--scale-g") > 0) analysis::require_in_range("--scale-g", scale_g, analysis::kScaleGRange);
+  if (const std::string e = sim::excitation_tick_error(excitation, s.dt); !e.empty()) throw BadInput(e);
   s.ground = sim::load_run_excitation(excitation, s.dt, scale_g);
   if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
   s.controller.interlock = interlock == "on";
@@ -419,12 +424,18 @@ int run(int argc, char** argv) {
   if (s.controller.compensation == control::CompensationMode::polynomial) s.controller.compensated_delay_s = comp_delay;
   if (const std::string e = analysis::check_rate_options(rates); !e.empty()) throw BadInput(e);
   analysis::apply_rate_options(rates, s.controller);
-  if (force_lsb > 0.0) s.protocol.scaling.force_lsb_n = force_lsb;
-  if (disp_lsb > 0.0) s.protocol.scaling.displacement_lsb_m = disp_lsb;
+  if (app.count("--force-lsb-n") > 0)
+    s.protocol.scaling.force_lsb_n = analysis::require_in_range("--force-lsb-n", force_lsb, analysis::kForceLsbRange);
+  if (app.count("--displacement-lsb-m") > 0)
+    s.protocol.scaling.displacement_lsb_m =
+        analysis::require_in_range("--displacement-lsb-m", disp_lsb, analysis::kDisplacementLsbRange);
   if (s.controller.interlock) {
     if (limit_path.empty()) throw BadInput("--interlock on needs --limit FILE (from rths-analyze limit)");
     s.limit = analysis::read_limit_file(limit_path);
     s.limit_path = limit_path;
+  } else if (!limit_path.empty()) {
+    // Refused rather than ignored: nothing would check the file, and it reads as if something had.
+    throw BadInput("--limit is not read with --interlock off: drop it, or turn the interlock on");
   }
   int n = 0;
   for (const auto& st : s.model.stories) n += st.mass_from == model::Substructure::numerical;
@@ -441,6 +452,10 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "rths-controller: out of memory before the run started; check the option values against their "
+                         "ranges (docs/cli.md)\n");
+    return kInternal;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rths-controller: %s\n", e.what());
     return kBadInput;

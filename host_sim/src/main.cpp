@@ -12,14 +12,19 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
+#include <new>
+#include <vector>
 
 #include "compensation_option.hpp"
 #include "emulation.hpp"
+#include "excitation_tick.hpp"
 #include "limit_file.hpp"
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "rate_options.hpp"
 #include "rths/version.hpp"
+#include "value_range.hpp"
 
 namespace {
 
@@ -73,29 +78,36 @@ int run(int argc, char** argv) {
                  "paper: whole frame + delayed force; rig: firmware controller + specimen; bus: rig mode through "
                  "the CAN frames (the firmware's ControllerNode and rths-actuator's node over an in-process bus)")
       ->capture_default_str();
-  em->add_option("--compensation", compensation, "none | poly:N (N = 0..3) | adaptive (rig and bus mode)")->capture_default_str();
-  em->add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate (default: --delay-s)");
-  em->add_option("--interlock", interlock, "on | off: tau_cr interlock and energy indicator (rig and bus mode)")->capture_default_str();
+  // The options of the firmware controller (rig and bus mode): paper mode refuses them, as it
+  // would ignore them.
+  std::vector<const CLI::Option*> firmware_only;
+  firmware_only.push_back(em->add_option("--compensation", compensation, "none | poly:N (N = 0..3) | adaptive (rig and bus mode)")
+                              ->capture_default_str());
+  firmware_only.push_back(em->add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate (default: --delay-s)"));
+  firmware_only.push_back(em->add_option("--interlock", interlock, "on | off: tau_cr interlock and energy indicator (rig and bus mode)")
+                              ->capture_default_str());
   em->add_option("--specimen-as-built", specimen_path,
                  "Rig mode: a model file of the specimen as built (the same stories and partition, other values); the "
                  "controller and the limit keep MODEL's");
-  em->add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
+  firmware_only.push_back(em->add_option("--limit", limit_path,
+                                         "Limit artifact (JSON) from rths-analyze limit; required with --interlock on, "
+                                         "refused with --interlock off (it would not be read)"));
   const control::ControllerConfig controller_defaults;
   double delay_confirm = controller_defaults.delay_confirm_s, energy_ratio = controller_defaults.energy.ratio_limit;
-  em->add_option("--delay-confirm-s", delay_confirm,
+  firmware_only.push_back(em->add_option("--delay-confirm-s", delay_confirm,
                  "The delay interlock trips after the residual delay stayed at the threshold this long (1e9: never, "
                  "which leaves the energy indicator alone) (rig and bus mode)")
-      ->capture_default_str();
-  em->add_option("--energy-ratio-limit", energy_ratio,
+      ->capture_default_str());
+  firmware_only.push_back(em->add_option("--energy-ratio-limit", energy_ratio,
                  "The energy indicator's bad window: injected > this x dissipated in the critical band (rig and bus mode)")
-      ->capture_default_str();
-  em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig and bus mode; 0: pure delay)");
-  em->add_option("--stroke-limit-m", stroke, "Stroke limit of the commands and the measured displacement [m] (rig and bus mode)")
-      ->capture_default_str();
-  em->add_option("--velocity-limit-mps", velocity, "Command velocity limit [m/s] (rig and bus mode)")->capture_default_str();
-  em->add_option("--acceleration-limit-mps2", acceleration, "Command acceleration limit [m/s^2] (rig and bus mode)")->capture_default_str();
-  em->add_option("--scalar", scalar, "Controller arithmetic: double | float | q31.32 (fixed point; rig mode; bus mode: double)")
-      ->capture_default_str();
+      ->capture_default_str());
+  firmware_only.push_back(em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig and bus mode; 0: pure delay)"));
+  firmware_only.push_back(em->add_option("--stroke-limit-m", stroke, "Stroke limit of the commands and the measured displacement [m] (rig and bus mode)")
+      ->capture_default_str());
+  firmware_only.push_back(em->add_option("--velocity-limit-mps", velocity, "Command velocity limit [m/s] (rig and bus mode)")->capture_default_str());
+  firmware_only.push_back(em->add_option("--acceleration-limit-mps2", acceleration, "Command acceleration limit [m/s^2] (rig and bus mode)")->capture_default_str());
+  firmware_only.push_back(em->add_option("--scalar", scalar, "Controller arithmetic: double | float | q31.32 (fixed point; rig mode; bus mode: double)")
+      ->capture_default_str());
   auto* force_lsb = em->add_option("--force-lsb-n", scaling.force_lsb_n,
                                    "Protocol force LSB [N] (bus mode): the default, as rths-controller and rths-actuator, "
                                    "is for kN actuators (+-16 kN); the paper's 1 kg bench model needs 0.002 (+-65 N)")
@@ -121,19 +133,23 @@ int run(int argc, char** argv) {
   sim::EmulationRequest req;
   req.model = analysis::load_model_file(model_path);
   if (!(delay >= 0.0) || !std::isfinite(delay)) throw BadInput("--delay-s must be a finite number >= 0");
-  if (dt < 0.0 || !std::isfinite(dt)) throw BadInput("--dt must be positive");
-  req.dt_s = dt;
+  // Given, a value is used or refused: --dt 0 is not "the model's dt_s", --scale-g 0 not "unscaled".
+  const double step = em->count("--dt") > 0 ? analysis::require_in_range("--dt", dt, analysis::kTimeStepRange)
+                                            : req.model.integration.dt_s;
+  req.dt_s = step;
   req.delay_s = delay;
-  const double step = dt > 0.0 ? dt : req.model.integration.dt_s;
+  if (em->count("--scale-g") > 0) analysis::require_in_range("--scale-g", scale_g, analysis::kScaleGRange);
+  if (const std::string e = sim::excitation_tick_error(excitation, step); !e.empty()) throw BadInput(e);
   req.ground = sim::load_run_excitation(excitation, step, scale_g);
   if (mode != "paper" && mode != "rig" && mode != "bus") throw BadInput("--mode must be paper, rig or bus");
   req.mode = mode == "rig" ? sim::EmulationMode::rig : mode == "bus" ? sim::EmulationMode::bus : sim::EmulationMode::paper;
   const bool firmware = req.mode != sim::EmulationMode::paper;  // rig or bus: the controller runs
+  for (const CLI::Option* o : firmware_only)
+    if (o->count() > 0 && !firmware) throw BadInput(o->get_name() + " needs --mode rig or bus (paper mode runs no controller)");
   for (const CLI::Option* o : {force_lsb, disp_lsb, lead})
     if (o->count() > 0 && req.mode != sim::EmulationMode::bus) throw BadInput(o->get_name() + " needs --mode bus");
-  if (!(scaling.force_lsb_n > 0.0) || !std::isfinite(scaling.force_lsb_n)) throw BadInput("--force-lsb-n must be a finite number > 0");
-  if (!(scaling.displacement_lsb_m > 0.0) || !std::isfinite(scaling.displacement_lsb_m))
-    throw BadInput("--displacement-lsb-m must be a finite number > 0");
+  analysis::require_in_range("--force-lsb-n", scaling.force_lsb_n, analysis::kForceLsbRange);
+  analysis::require_in_range("--displacement-lsb-m", scaling.displacement_lsb_m, analysis::kDisplacementLsbRange);
   if (!(sample_lead >= 0.0 && sample_lead < step)) throw BadInput("--sample-lead-s must be >= 0 and below the tick (--dt)");
   req.bus_scaling = scaling;
   req.sample_lead_s = sample_lead;
@@ -167,20 +183,27 @@ int run(int argc, char** argv) {
     if (limit_path.empty()) throw BadInput("--interlock on needs --limit FILE (from rths-analyze limit)");
     req.limit = analysis::read_limit_file(limit_path);
   }
+  // Refused rather than read: with the interlock off nothing checks the limit, and a file
+  // accepted unread (--limit /etc/passwd) reads as if it had been.
+  if (!req.controller.interlock && !limit_path.empty())
+    throw BadInput("--limit is not read with --interlock off: drop it, or turn the interlock on");
 
   const sim::EmulationResult r = sim::emulate(req);
   if (!r.error.empty()) {  // a refusal to arm is about the limit file: name it
     const bool arm = r.error.rfind("refused to arm", 0) == 0 && !limit_path.empty();
     throw BadInput(arm ? "limit file '" + limit_path + "': " + r.error : r.error);
   }
+  analysis::OutputFiles files{{"history.csv", r.csv},
+                              {"summary.json", r.summary.dump(2) + "\n"},
+                              {"displacement.gp", plot_script(req, req.model.stories.size())}};
+  // The plot is part of the set: drawn first, written with the rest, never left empty.
+  std::istringstream problems(analysis::render_into(files, {"displacement.gp"}));
+  for (std::string line; std::getline(problems, line);) std::cerr << "rths-sim: warning: " << line << "\n";
   try {
-    analysis::write_outputs(out_dir, {{"history.csv", r.csv},
-                                      {"summary.json", r.summary.dump(2) + "\n"},
-                                      {"displacement.gp", plot_script(req, req.model.stories.size())}});
+    analysis::write_outputs(out_dir, files);
   } catch (const std::runtime_error& e) {
     throw WriteFailed(e.what());
   }
-  if (analysis::gnuplot_available()) analysis::run_gnuplot(out_dir, "displacement.gp");
   if (json) {
     std::cout << r.summary.dump(2) << "\n";
   } else {
@@ -218,6 +241,10 @@ int main(int argc, char** argv) {
     return report(e, 3);
   } catch (const std::invalid_argument& e) {
     return report(e, 2);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "rths-sim: out of memory: the run asked for more memory than the machine has; check the option "
+                 "values against their ranges (docs/cli.md)\n";
+    return 1;
   } catch (const std::exception& e) {
     return report(e, 1);
   }

@@ -2,6 +2,8 @@
 // stdout and stderr captured separately, exit status checked) in a fresh temporary directory per test, and checks
 // what it prints and writes against the paper's numbers and the library's own readers.
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -595,9 +597,67 @@ TEST(Cli, DesignedMassReproducesItsTargetThroughCriticalDelay) {
 }
 
 TEST(Cli, DesignUnreachableTargetExits4) {
-  const Run r = tool({"design", kExperiment, "--story", "1", "--parameter", "mass", "--target-tau-s", "10", "--range", "1,2"});
+  const Run r = tool({"design", kExperiment, "--story", "1", "--parameter", "mass", "--target-tau-s", "0.9", "--range", "1,2"});
   CHECK_EXIT(4, r);
   STRCMP_CONTAINS("no mass of story 1", r.err.c_str());
-  STRCMP_CONTAINS("10000 ms", r.err.c_str());
+  STRCMP_CONTAINS("900 ms", r.err.c_str());
   STRCMP_CONTAINS("--range", r.err.c_str());
+}
+
+// Issue 16, point 4: each of these wrote CSVs of nan, inf or tau_cr = 0, or replaced the value by
+// a default, and exited 0. Now exit 2, naming the option and its range (docs/cli.md), nothing written.
+TEST(Cli, OptionValuesOutsideTheirRangeAreRefusedByName) {
+  const std::string out = dir + "/out";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"locus", kPaper, "--out", out, "--tau-max-s", "nan"}, "--tau-max-s must be in (0, 10] s (got nan)"},
+      {{"locus", kPaper, "--out", out, "--tau-max-s", "inf"}, "--tau-max-s must be in (0, 10] s (got inf)"},
+      {{"locus", kPaper, "--out", out, "--tau-max-s", "-1"}, "--tau-max-s must be in (0, 10] s (got -1)"},
+      {{"design", kPaper, "--target-tau-s", "0.05", "--range", "-1,10"}, "--range LO must be in [1e-06, 1e+09] kg (got -1)"},
+      {{"design", kPaper, "--target-tau-s", "0.05", "--range", "0,0"}, "--range LO must be in"},
+      {{"design", kPaper, "--target-tau-s", "0.05", "--range", "nan,10"}, "--range LO must be in [1e-06, 1e+09] kg (got nan)"},
+      {{"design", kPaper, "--target-tau-s", "0.05", "--range", "2,1"}, "--range LO,HI must have LO < HI (got 2,1)"},
+      {{"design", kPaper, "--target-tau-s", "0.05", "--parameter", "damping-ratio", "--range", "0.01,20"},
+       "--range HI must be in [1e-06, 10] (got 20)"},
+      // It ran for 34 s, then bad_alloc.
+      {{"design", kPaper, "--target-tau-s", "1e6", "--method", "continuous-exact"}, "--target-tau-s must be in (0, 1] s (got 1e+06)"},
+      {{"sweep", "--out", out, "--omega-max", "1e300"}, "--omega-max must be in [0.001, 1e+05] rad/s (got 1e+300)"},
+      {{"sweep", "--out", out, "--mass-ratio", "1e-300"}, "--mass-ratio must be in [1e-06, 1e+06] (got 1e-300)"},
+      {{"sweep", "--out", out, "--zeta", "0.05,20"}, "--zeta must be in [1e-06, 10] (got 20)"},
+      {{"sweep", "--out", out, "--dt", "0.001,5"}, "--dt must be in [1e-06, 1] s (got 5)"},
+      {{"critical-delay", kPaper, "--dt", "1e-300"}, "--dt must be in [1e-06, 1] s (got 1e-300)"},
+      {{"critical-delay", kPaper, "--dt", "1e300"}, "--dt must be in [1e-06, 1] s (got 1e+300)"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Run r = tool(args);
+    CHECK_EXIT(2, r);
+    CHECK_TEXT(r.err.find(message) != std::string::npos, (joined(args) + "\n" + describe(r)).c_str());
+    STRCMP_EQUAL("", r.out.c_str());
+    CHECK_FALSE(fs::exists(out));
+  }
+}
+
+// Issue 16, point 5: /dev/zero as the model ran 33 s into bad_alloc, a FIFO hung the program.
+TEST(Cli, AModelThatIsNotARegularFileIsRefusedAtOnce) {
+  const std::string fifo = dir + "/model.toml";
+  CHECK_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  for (const auto& [path, what] : {std::pair{fifo, std::string("it is a FIFO (named pipe), not a regular file")},
+                                   std::pair{std::string("/dev/zero"), std::string("it is a character device")}}) {
+    const Run r = tool({"critical-delay", path});
+    CHECK_EXIT(2, r);
+    STRCMP_CONTAINS((path + ": cannot read model file: " + what).c_str(), r.err.c_str());
+  }
+}
+
+// Issue 16: on an overdamped model locus exited 0 with 0-byte PNGs (gnuplot had nothing to draw,
+// after the set was written). The plots are drawn into the set now: each is whole, or left out
+// with a warning that says so.
+TEST(Cli, LocusOfAnOverdampedModelWritesNoEmptyPlot) {
+  const std::string model = dir + "/overdamped.toml";
+  write_text(model, small_model({{7, "damping_ratio = 3.0"}, {13, "damping_ratio = 3.0"}}));
+  const Run r = tool({"locus", model, "--out", dir + "/out", "--steps", "4"});
+  CHECK_EXIT(0, r);
+  for (const std::string& name : listing(dir + "/out"))
+    if (fs::path(name).extension() == ".png")
+      CHECK_TEXT(fs::file_size(dir + "/out/" + name) > 0, (name + " is empty\n" + describe(r)).c_str());
+  if (gnuplot_installed()) CHECK_TEXT(r.err.find("not written") != std::string::npos || r.err.empty(), describe(r).c_str());
 }

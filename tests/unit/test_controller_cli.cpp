@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "paths.hpp"
 #include "command_runner.hpp"
@@ -72,4 +73,34 @@ TEST(ControllerCli, ALimitForAnotherTimeStepIsRefusedToArmBeforeTheBus) {
   LONGS_EQUAL(3, r.code);  // refused to arm, with the reason; the bus was never opened
   CHECK_TEXT(r.output.find("refused to arm") != std::string::npos, r.output.c_str());
   CHECK_TEXT(r.output.find("rthsnone0") == std::string::npos, r.output.c_str());
+}
+
+// Issue 16, point 4: --dt 0 ran at the model's dt_s and --force-lsb-n -1 at the default LSB.
+// Refused by name before the bus is opened (the same ranges as rths-sim, docs/cli.md).
+TEST(ControllerCli, OptionValuesOutsideTheirRangeAreRefusedBeforeTheBus) {
+  const std::string base = "'" + kModel + "' --can rthsnone0 --excitation sine-sweep --interlock off ";
+  const std::string limit = dir + "/limit.json";
+  std::ofstream(limit) << "{}";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--dt 0", "--dt must be in [1e-06, 1] s (got 0)"},
+      {"--dt 0.5", "too coarse for the sine sweep"},
+      {"--scale-g 0", "--scale-g must be in (0, 10] g (got 0)"},
+      {"--force-lsb-n -1", "--force-lsb-n must be in [1e-06, 1000] N (got -1)"},
+      {"--displacement-lsb-m 0", "--displacement-lsb-m must be in [1e-09, 0.001] m (got 0)"},
+      {"--limit '" + limit + "'", "--limit is not read with --interlock off"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Result r = controller(base + args);
+    LONGS_EQUAL_TEXT(2, r.code, (args + "\n" + r.output).c_str());
+    CHECK_TEXT(r.output.find(message) != std::string::npos, (args + "\n" + r.output).c_str());
+    CHECK_TEXT(r.output.find("rthsnone0") == std::string::npos, r.output.c_str());  // the bus was never opened
+  }
+  const Result actuator = rths::test::run_command(rths::test::kActuatorExe, "'" + kModel +
+                                                  "' --can rthsnone0 --excitation sine-sweep --delay-s 0.002 --force-lsb-n -1");
+  LONGS_EQUAL_TEXT(2, actuator.code, actuator.output.c_str());
+  CHECK_TEXT(actuator.output.find("--force-lsb-n must be in") != std::string::npos, actuator.output.c_str());
+  const Result actuator_dt = rths::test::run_command(rths::test::kActuatorExe, "'" + kModel +
+                                                     "' --can rthsnone0 --excitation sine-sweep --delay-s 0.002 --dt 0");
+  LONGS_EQUAL_TEXT(2, actuator_dt.code, actuator_dt.output.c_str());
+  CHECK_TEXT(actuator_dt.output.find("--dt must be in") != std::string::npos, actuator_dt.output.c_str());
 }

@@ -77,7 +77,8 @@ TEST(SimCli, BadInputsAreNamedAndExit2) {
   STRCMP_CONTAINS("missing.toml", r.output.c_str());
   r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s -1 --out '" + dir + "/run'");
   LONGS_EQUAL(2, r.code);
-  r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0 --compensation poly:7 --out '" + dir + "/run'");
+  r = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 0 --mode rig --interlock off --compensation poly:7 --out '" +
+          dir + "/run'");
   LONGS_EQUAL(2, r.code);
   STRCMP_CONTAINS("poly:7", r.output.c_str());
   CHECK_FALSE(std::filesystem::exists(dir + "/run"));
@@ -100,4 +101,38 @@ TEST(SimCli, BadInputsAreNamedAndExit2) {
   LONGS_EQUAL(2, r.code);
   STRCMP_CONTAINS("three.toml': the specimen as built has 3 stories, the model 2", r.output.c_str());
   CHECK_FALSE(std::filesystem::exists(dir + "/run"));
+}
+
+// Issue 16, point 4: each of these ran, on a default or on nonsense, and exited 0. A value given
+// is used or refused by name (exit 2, nothing written); docs/cli.md gives every range.
+TEST(SimCli, OptionValuesThatMeanNothingAreRefusedByName) {
+  const std::string base = "emulate '" + kModel + "' --excitation sine-sweep --delay-s 0.002 --out '" + dir + "/run' ";
+  const std::string limit = dir + "/limit.json";
+  std::ofstream(limit) << "{}";
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"--scale-g -1", "--scale-g must be in (0, 10] g (got -1)"},
+      {"--scale-g 0", "--scale-g must be in (0, 10] g (got 0)"},
+      {"--scale-g nan", "--scale-g must be in (0, 10] g (got nan)"},
+      {"--dt 0", "--dt must be in [1e-06, 1] s (got 0)"},
+      // 1 sample per second of a sweep that reaches 10 Hz: aliased, and it was reported "stable".
+      {"--dt 0.5", "the tick of 0.5 s (--dt, or the model's dt_s) is too coarse for the sine sweep: it reaches 10 Hz"},
+      {"--compensation poly:1", "--compensation needs --mode rig or bus (paper mode runs no controller)"},
+      {"--scalar float", "--scalar needs --mode rig or bus"},
+      {"--limit '" + limit + "'", "--limit needs --mode rig or bus"},
+      {"--mode rig --interlock off --limit /etc/passwd", "--limit is not read with --interlock off"},
+      {"--mode bus --force-lsb-n -1", "--force-lsb-n must be in [1e-06, 1000] N (got -1)"},
+      {"--mode bus --displacement-lsb-m 1", "--displacement-lsb-m must be in [1e-09, 0.001] m (got 1)"},
+  };
+  for (const Case& c : cases) {
+    const Result r = sim(base + c.args);
+    LONGS_EQUAL_TEXT(2, r.code, (c.args + "\n" + r.output).c_str());
+    CHECK_TEXT(r.err.find(c.message) != std::string::npos, (c.args + "\n" + r.output).c_str());
+    CHECK_FALSE(std::filesystem::exists(dir + "/run"));
+  }
+  // The coarsest tick the sweep allows runs (10 samples per period at 10 Hz).
+  const Result ok = sim(base + "--dt 0.01");
+  LONGS_EQUAL_TEXT(0, ok.code, ok.output.c_str());
 }
