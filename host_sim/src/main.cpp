@@ -144,10 +144,10 @@ int run(int argc, char** argv) {
   if (mode != "paper" && mode != "rig" && mode != "bus") throw BadInput("--mode must be paper, rig or bus");
   req.mode = mode == "rig" ? sim::EmulationMode::rig : mode == "bus" ? sim::EmulationMode::bus : sim::EmulationMode::paper;
   const bool firmware = req.mode != sim::EmulationMode::paper;  // rig or bus: the controller runs
-  for (const CLI::Option* o : firmware_only)
-    if (o->count() > 0 && !firmware) throw BadInput(o->get_name() + " needs --mode rig or bus (paper mode runs no controller)");
   for (const CLI::Option* o : {force_lsb, disp_lsb, lead})
     if (o->count() > 0 && req.mode != sim::EmulationMode::bus) throw BadInput(o->get_name() + " needs --mode bus");
+  for (const CLI::Option* o : firmware_only)
+    if (o->count() > 0 && !firmware) throw BadInput(o->get_name() + " needs --mode rig or bus (paper mode runs no controller)");
   analysis::require_in_range("--force-lsb-n", scaling.force_lsb_n, analysis::kForceLsbRange);
   analysis::require_in_range("--displacement-lsb-m", scaling.displacement_lsb_m, analysis::kDisplacementLsbRange);
   if (!(sample_lead >= 0.0 && sample_lead < step)) throw BadInput("--sample-lead-s must be >= 0 and below the tick (--dt)");

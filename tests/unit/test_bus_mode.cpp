@@ -347,8 +347,8 @@ TEST(BusModeCli, BadBusOptionsAreNamedAndExit2) {
                         Case{"--mode rig --force-lsb-n 0.002", "--force-lsb-n needs --mode bus"},
                         Case{"--displacement-lsb-m 2e-6", "--displacement-lsb-m needs --mode bus"},
                         Case{"--mode rig --sample-lead-s 1e-4", "--sample-lead-s needs --mode bus"},
-                        Case{"--mode bus --force-lsb-n 0", "--force-lsb-n must be a finite number > 0"},
-                        Case{"--mode bus --displacement-lsb-m -2e-6", "--displacement-lsb-m must be a finite number > 0"},
+                        Case{"--mode bus --force-lsb-n 0", "--force-lsb-n must be in [1e-06, 1000] N (got 0)"},
+                        Case{"--mode bus --displacement-lsb-m -2e-6", "--displacement-lsb-m must be in [1e-09, 0.001] m (got -2e-06)"},
                         Case{"--mode bus --sample-lead-s 0.001", "--sample-lead-s must be >= 0 and below the tick"},
                         Case{"--mode bus --interlock on", "--limit"},
                         Case{"--mode can", "--mode must be paper, rig or bus"}}) {
