@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "value_range.hpp"
+
 namespace rths::analysis {
 namespace {
 
@@ -251,8 +253,8 @@ std::string verified_range_error(const FrameMatrices& f, const std::vector<Delay
   }
   for (const DelayModel& d : methods) {
     if (d.domain != Domain::discrete) continue;
-    if (!(d.dt_s <= kMaxTimeStep_s)) {
-      std::snprintf(buf, sizeof buf, "time step %g s: the discrete methods take dt <= %g s", d.dt_s, kMaxTimeStep_s);
+    if (!(d.dt_s <= kTimeStepRange.hi)) {
+      std::snprintf(buf, sizeof buf, "time step %g s: the discrete methods take dt <= %g s", d.dt_s, kTimeStepRange.hi);
       return buf;
     }
     const double w1 = natural_frequencies(f).minCoeff();

@@ -56,10 +56,9 @@ std::string no_crossing_reason(bool found, bool unstable_without_delay, double s
 //   story masses within a ratio of kMaxMassRatio (beyond 1e10 the continuous eigenproblem loses
 //     the delay pole of a light numerical floor: tau_cr ~ 1e-10 s reported as none);
 //   for the discrete methods, kMinOmegaDt <= w1 dt (w1 the frame's lowest natural frequency)
-//     and dt <= kMaxTimeStep_s.
+//     and dt within kTimeStepRange (value_range.hpp).
 inline constexpr double kMaxMassRatio = 1e10;
 inline constexpr double kMinOmegaDt = 1e-6;
-inline constexpr double kMaxTimeStep_s = 1.0;
 // Empty when the frame and the methods' dt are in range; else the reason, naming the value.
 std::string verified_range_error(const FrameMatrices& f, const std::vector<DelayModel>& methods);
 
