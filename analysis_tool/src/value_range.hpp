@@ -36,6 +36,14 @@ inline constexpr ValueRange kSweepOmegaRange{1e-3, 1e5, false, "rad/s"};  // w_N
 inline constexpr ValueRange kSweepMassRatioRange{1e-6, 1e6, false, ""};   // m_P / m_N
 inline constexpr ValueRange kForceLsbRange{1e-6, 1e3, false, "N"};        // +-33 mN .. +-33 MN in 16 bits
 inline constexpr ValueRange kDisplacementLsbRange{1e-9, 1e-3, false, "m"};  // +-33 um .. +-33 m
+// The actuator's pure delay: a transfer system slower than 1 s is no real-time test.
+inline constexpr ValueRange kActuatorDelayRange{0.0, 1.0, false, "s"};
+inline constexpr ValueRange kActuatorTimeConstantRange{0.0, 1.0, false, "s"};  // first-order servo lag
+// Test-rig faults and sensor models (rths-actuator).
+inline constexpr ValueRange kRunTimeRange{0.0, 1e6, false, "s"};        // a moment of the run (--stuck-at ...)
+inline constexpr ValueRange kFrameRateRange{0.0, 1.0, false, ""};       // a fraction of the frames
+inline constexpr ValueRange kDisplacementNoiseRange{0.0, 1.0, false, "m"};
+inline constexpr ValueRange kForceNoiseRange{0.0, 1e9, false, "N"};
 
 // A value out of its range (exit 2 in every program: each catches std::invalid_argument as bad input).
 class ValueRangeError : public std::invalid_argument {

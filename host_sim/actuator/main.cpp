@@ -17,6 +17,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <tuple>
 #include <fstream>
 #include <new>
 #include <nlohmann/json.hpp>
@@ -60,6 +61,12 @@ std::vector<double> numbers(const std::string& text, const char* option) {
     pos = comma + 1;
   }
   return v;
+}
+
+std::string numbers_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
 }
 
 sim::ActuatorModel parse_dynamics(const std::string& text, sim::ActuatorModel m) {
@@ -135,12 +142,31 @@ int run(int argc, char** argv) {
   cfg.dt_s = app.count("--dt") > 0 ? analysis::require_in_range("--dt", dt, analysis::kTimeStepRange) : model.integration.dt_s;
   if (app.count("--scale-g") > 0) analysis::require_in_range("--scale-g", scale_g, analysis::kScaleGRange);
   if (const std::string e = sim::excitation_tick_error(excitation, cfg.dt_s); !e.empty()) throw BadInput(e);
+  // Each option in its range, by name (the node's own validate() below speaks of its fields).
+  using analysis::require_in_range;
+  const auto given = [&](const char* name) { return app.count(name) > 0; };
+  const std::tuple<const char*, double, analysis::ValueRange> ranged[] = {
+        {"--delay-s", delay, analysis::kActuatorDelayRange}, {"--jitter-s", jitter, analysis::kActuatorDelayRange},
+        {"--noise-m", noise_m, analysis::kDisplacementNoiseRange}, {"--noise-n", noise_n, analysis::kForceNoiseRange},
+        {"--drop-rate", drop, analysis::kFrameRateRange}, {"--corrupt-rate", corrupt, analysis::kFrameRateRange},
+        {"--duplicate-rate", duplicate, analysis::kFrameRateRange}, {"--stuck-at", stuck, analysis::kRunTimeRange},
+        {"--restart-at", restart, analysis::kRunTimeRange}, {"--counter-frozen-at", frozen, analysis::kRunTimeRange},
+        {"--force-nan-at", force_nan, analysis::kRunTimeRange}, {"--idle-exit-s", idle_exit, analysis::kRunTimeRange},
+        {"--max-run-s", max_run, analysis::kRunTimeRange}};
+  for (const auto& [name, value, range] : ranged)
+    if (given(name)) require_in_range(name, value, range);
+  if (given("--sample-lead-s") && !(lead >= 0.0 && lead < cfg.dt_s))
+    throw BadInput("--sample-lead-s must be in [0, dt) = [0, " + std::to_string(cfg.dt_s) + ") s (got " + std::to_string(lead) + ")");
   cfg.actuator.delay_s = delay;
   cfg.actuator = parse_dynamics(dynamics, cfg.actuator);
   cfg.actuator.jitter_s = jitter;
   if (!ramp.empty()) {
     const auto v = numbers(ramp, "--ramp");
     if (v.size() != 3) throw BadInput("--ramp takes END_DELAY_S,T0,T1");
+    require_in_range("--ramp END_DELAY_S", v[0], analysis::kActuatorDelayRange);
+    require_in_range("--ramp T0", v[1], analysis::kRunTimeRange);
+    require_in_range("--ramp T1", v[2], analysis::kRunTimeRange);
+    if (!(v[2] > v[1])) throw BadInput("--ramp: T1 must be after T0 (got T0 = " + numbers_text(v[1]) + " s, T1 = " + numbers_text(v[2]) + " s)");
     cfg.actuator.ramp_end_delay_s = v[0], cfg.actuator.ramp_start_s = v[1], cfg.actuator.ramp_end_s = v[2];
   }
   cfg.sample_lead_s = lead;
@@ -154,8 +180,8 @@ int run(int argc, char** argv) {
   if (!silence.empty()) {
     const auto v = numbers(silence, "--silence");
     if (v.empty() || v.size() > 2) throw BadInput("--silence takes S or S,FOR");
-    cfg.faults.silence_at_s = v[0];
-    if (v.size() == 2) cfg.faults.silence_for_s = v[1];
+    cfg.faults.silence_at_s = require_in_range("--silence S", v[0], analysis::kRunTimeRange);
+    if (v.size() == 2) cfg.faults.silence_for_s = require_in_range("--silence FOR", v[1], analysis::kRunTimeRange);
   }
   cfg.faults.stuck_at_s = stuck;
   cfg.faults.restart_at_s = restart;
@@ -163,7 +189,7 @@ int run(int argc, char** argv) {
   if (!counter_jump.empty()) {
     const auto v = numbers(counter_jump, "--counter-jump-at");
     if (v.empty() || v.size() > 2) throw BadInput("--counter-jump-at takes S or S,BY");
-    cfg.faults.counter_jump_at_s = v[0];
+    cfg.faults.counter_jump_at_s = require_in_range("--counter-jump-at S", v[0], analysis::kRunTimeRange);
     if (v.size() == 2) {
       if (v[1] != std::floor(v[1])) throw BadInput("--counter-jump-at: BY must be a whole number 1..15");
       cfg.faults.counter_jump_by = static_cast<int>(v[1]);
@@ -174,7 +200,8 @@ int run(int argc, char** argv) {
   if (!force_offset.empty()) {
     const auto v = numbers(force_offset, "--force-offset");
     if (v.size() != 2) throw BadInput("--force-offset takes S,N");
-    cfg.faults.force_offset_at_s = v[0], cfg.faults.force_offset_N = v[1];
+    cfg.faults.force_offset_at_s = require_in_range("--force-offset S", v[0], analysis::kRunTimeRange);
+    cfg.faults.force_offset_N = v[1];
   }
   if (app.count("--force-lsb-n") > 0)
     cfg.protocol.scaling.force_lsb_n = analysis::require_in_range("--force-lsb-n", force_lsb, analysis::kForceLsbRange);
@@ -182,7 +209,8 @@ int run(int argc, char** argv) {
     cfg.protocol.scaling.displacement_lsb_m =
         analysis::require_in_range("--displacement-lsb-m", disp_lsb, analysis::kDisplacementLsbRange);
   cfg.protocol.actuator_count = static_cast<std::uint8_t>(sim::Specimen(model.stories).interface_stories());
-  if (const std::string e = sim::validate(cfg, model.stories); !e.empty()) throw BadInput(model_path + ": " + e);
+  if (const std::string e = sim::validate(cfg, model.stories); !e.empty())
+    throw BadInput("the node's configuration (options and " + model_path + "): " + e);
 
   const sim::GroundMotion ground = sim::load_run_excitation(excitation, cfg.dt_s, scale_g);
 

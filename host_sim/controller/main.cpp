@@ -27,6 +27,7 @@
 #include <thread>
 
 #include "compensation_option.hpp"
+#include "controller_refusal.hpp"
 #include "rate_options.hpp"
 #include "excitation.hpp"
 #include "excitation_tick.hpp"
@@ -173,7 +174,7 @@ int run_node(const Settings& s) {
   auto node = std::make_unique<control::ControllerNode<N, 1, double>>(port, s.protocol, s.dt);
   auto& ctl = node->controller();
   const auto cs = ctl.configure(s.model.stories.data(), s.model.stories.size(), s.dt, s.model.integration.lambda, s.controller);
-  if (cs != control::ConfigureStatus::ok) throw BadInput("the controller refused the model or the settings");
+  if (cs != control::ConfigureStatus::ok) throw BadInput(sim::describe_configure_failure(ctl, cs));
   const control::ArmStatus as = ctl.arm(s.limit ? &*s.limit : nullptr);
   if (as != control::ArmStatus::ok) {
     const std::string which = s.limit_path.empty() ? std::string() : "limit file '" + s.limit_path + "': ";
@@ -420,7 +421,13 @@ int run(int argc, char** argv) {
   // A tick that computes for longer than its period trips (--deadline-s: another budget, 0 none).
   if (deadline != -1.0 && (!(deadline >= 0.0) || !std::isfinite(deadline))) throw BadInput("--deadline-s must be >= 0");
   s.controller.deadline_s = deadline == -1.0 ? s.dt : deadline;
+  if (app.count("--duration-s") > 0) analysis::require_in_range("--duration-s", s.duration, analysis::kRunTimeRange);
+  if (app.count("--wait-node-s") > 0) analysis::require_in_range("--wait-node-s", s.wait_node_s, analysis::kRunTimeRange);
+  if (app.count("--rt-priority") > 0 && !(s.rt_priority >= 1 && s.rt_priority <= 99))
+    throw BadInput("--rt-priority must be a SCHED_FIFO priority 1..99 (got " + std::to_string(s.rt_priority) + ")");
   if (const std::string e = sim::parse_compensation(compensation, s.controller); !e.empty()) throw BadInput(e);
+  if (app.count("--compensated-delay-s") > 0)
+    analysis::require_in_range("--compensated-delay-s", comp_delay, analysis::kActuatorDelayRange);
   if (s.controller.compensation == control::CompensationMode::polynomial) s.controller.compensated_delay_s = comp_delay;
   if (const std::string e = analysis::check_rate_options(rates); !e.empty()) throw BadInput(e);
   analysis::apply_rate_options(rates, s.controller);

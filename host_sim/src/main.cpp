@@ -132,7 +132,11 @@ int run(int argc, char** argv) {
 
   sim::EmulationRequest req;
   req.model = analysis::load_model_file(model_path);
-  if (!(delay >= 0.0) || !std::isfinite(delay)) throw BadInput("--delay-s must be a finite number >= 0");
+  analysis::require_in_range("--delay-s", delay, analysis::kActuatorDelayRange);
+  if (em->count("--compensated-delay-s") > 0)
+    analysis::require_in_range("--compensated-delay-s", comp_delay, analysis::kActuatorDelayRange);
+  if (em->count("--actuator-time-constant-s") > 0)
+    analysis::require_in_range("--actuator-time-constant-s", tc, analysis::kActuatorTimeConstantRange);
   // Given, a value is used or refused: --dt 0 is not "the model's dt_s", --scale-g 0 not "unscaled".
   const double step = em->count("--dt") > 0 ? analysis::require_in_range("--dt", dt, analysis::kTimeStepRange)
                                             : req.model.integration.dt_s;

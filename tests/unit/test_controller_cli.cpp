@@ -88,6 +88,12 @@ TEST(ControllerCli, OptionValuesOutsideTheirRangeAreRefusedBeforeTheBus) {
       {"--force-lsb-n -1", "--force-lsb-n must be in [1e-06, 1000] N (got -1)"},
       {"--displacement-lsb-m 0", "--displacement-lsb-m must be in [1e-09, 0.001] m (got 0)"},
       {"--limit '" + limit + "'", "--limit is not read with --interlock off"},
+      {"--duration-s -1", "--duration-s must be in [0, 1e+06] s (got -1)"},
+      {"--wait-node-s -1", "--wait-node-s must be in [0, 1e+06] s (got -1)"},
+      {"--rt-priority 500", "--rt-priority must be a SCHED_FIFO priority 1..99 (got 500)"},
+      {"--compensation poly:1 --compensated-delay-s -1", "--compensated-delay-s must be in [0, 1] s (got -1)"},
+      // The controller's own refusal, with its reason (it said "refused the model or the settings").
+      {"--stroke-limit-m -1", "the stroke limit (envelope.stroke_m) must be finite and > 0"},
   };
   for (const auto& [args, message] : cases) {
     const Result r = controller(base + args);
@@ -103,4 +109,23 @@ TEST(ControllerCli, OptionValuesOutsideTheirRangeAreRefusedBeforeTheBus) {
                                                      "' --can rthsnone0 --excitation sine-sweep --delay-s 0.002 --dt 0");
   LONGS_EQUAL_TEXT(2, actuator_dt.code, actuator_dt.output.c_str());
   CHECK_TEXT(actuator_dt.output.find("--dt must be in") != std::string::npos, actuator_dt.output.c_str());
+  // The node's test-rig options, each by name (they were accepted, or blamed on the model file).
+  const std::pair<std::string, std::string> node_cases[] = {
+      {"--delay-s 2", "--delay-s must be in [0, 1] s (got 2)"},
+      {"--noise-m -1", "--noise-m must be in [0, 1] m (got -1)"},
+      {"--drop-rate 2", "--drop-rate must be in [0, 1] (got 2)"},
+      {"--stuck-at -5", "--stuck-at must be in [0, 1e+06] s (got -5)"},
+      {"--max-run-s -1", "--max-run-s must be in [0, 1e+06] s (got -1)"},
+      {"--silence -1", "--silence S must be in [0, 1e+06] s (got -1)"},
+      {"--ramp 0.01,2,1", "--ramp: T1 must be after T0 (got T0 = 2 s, T1 = 1 s)"},
+      {"--sample-lead-s -1", "--sample-lead-s must be in [0, dt)"},
+  };
+  for (const auto& [args, message] : node_cases) {
+    const Result r = rths::test::run_command(rths::test::kActuatorExe,
+                                             "'" + kModel + "' --can rthsnone0 --excitation sine-sweep " + args +
+                                                 (args.rfind("--delay-s", 0) == 0 ? "" : " --delay-s 0.002"));
+    LONGS_EQUAL_TEXT(2, r.code, (args + "\n" + r.output).c_str());
+    CHECK_TEXT(r.output.find(message) != std::string::npos, (args + "\n" + r.output).c_str());
+    CHECK_TEXT(r.output.find("rthsnone0") == std::string::npos, r.output.c_str());
+  }
 }

@@ -125,6 +125,8 @@ TEST(SimCli, OptionValuesThatMeanNothingAreRefusedByName) {
       {"--mode rig --interlock off --limit /etc/passwd", "--limit is not read with --interlock off"},
       {"--mode bus --force-lsb-n -1", "--force-lsb-n must be in [1e-06, 1000] N (got -1)"},
       {"--mode bus --displacement-lsb-m 1", "--displacement-lsb-m must be in [1e-09, 0.001] m (got 1)"},
+      {"--mode rig --compensation poly:1 --compensated-delay-s -1", "--compensated-delay-s must be in [0, 1] s (got -1)"},
+      {"--mode rig --actuator-time-constant-s -1", "--actuator-time-constant-s must be in [0, 1] s (got -1)"},
   };
   for (const Case& c : cases) {
     const Result r = sim(base + c.args);
@@ -132,6 +134,9 @@ TEST(SimCli, OptionValuesThatMeanNothingAreRefusedByName) {
     CHECK_TEXT(r.err.find(c.message) != std::string::npos, (c.args + "\n" + r.output).c_str());
     CHECK_FALSE(std::filesystem::exists(dir + "/run"));
   }
+  const Result slow = sim("emulate '" + kModel + "' --excitation sine-sweep --delay-s 2 --out '" + dir + "/run'");
+  LONGS_EQUAL_TEXT(2, slow.code, slow.output.c_str());
+  CHECK_TEXT(slow.err.find("--delay-s must be in [0, 1] s (got 2)") != std::string::npos, slow.output.c_str());
   // The coarsest tick the sweep allows runs (10 samples per period at 10 Hz).
   const Result ok = sim(base + "--dt 0.01");
   LONGS_EQUAL_TEXT(0, ok.code, ok.output.c_str());
