@@ -348,33 +348,46 @@ std::string limit_to_header(const limit::LimitArtifact& a, std::string_view mode
   return out.str();
 }
 
-std::string write_temporary_beside(const std::string& path, std::string_view content) {
+FileReplacement::FileReplacement(std::string path) : path_(std::move(path)) {
   // Same directory as the target, so rename() stays within one file system and is atomic.
   static std::atomic<unsigned> counter{0};
-  std::string tmp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  for (int attempt = 0; attempt < 100 && fd_ < 0; ++attempt) {
+    tmp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
     // O_EXCL: never clobber somebody else's file; 0666 lets the umask decide, as for any file.
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) break;
+    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd_ < 0 && errno != EEXIST) break;
   }
-  const auto fail = [&](const char* step) {
-    const int err = errno;
-    if (fd >= 0) ::close(fd);
-    if (!tmp.empty()) ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path + "': " + step + ": " +
-                             std::strerror(err));
-  };
-  if (fd < 0) {
-    tmp.clear();  // nothing of ours to remove
+  if (fd_ < 0) {
+    tmp_.clear();  // nothing of ours to remove
     fail("creating temporary file");
   }
+}
 
-  const char* p = content.data();
-  std::size_t left = content.size();
+FileReplacement::~FileReplacement() { discard(); }
+
+void FileReplacement::discard() noexcept {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+  tmp_.clear();
+}
+
+void FileReplacement::fail(const char* step) {
+  const int err = errno;
+  discard();
+  throw std::runtime_error("cannot write '" + path_ + "': " + step + ": " + std::strerror(err));
+}
+
+void FileReplacement::append(std::string_view text) {
+  buffer_.append(text);
+  if (buffer_.size() >= (1u << 16)) flush();
+}
+
+void FileReplacement::flush() {
+  const char* p = buffer_.data();
+  std::size_t left = buffer_.size();
   while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
+    const ssize_t n = ::write(fd_, p, left);
     if (n < 0) {
       if (errno == EINTR) continue;
       fail("writing temporary file");
@@ -382,21 +395,38 @@ std::string write_temporary_beside(const std::string& path, std::string_view con
     p += n;
     left -= static_cast<std::size_t>(n);
   }
+  buffer_.clear();
+}
+
+std::string FileReplacement::finish() {
+  flush();
   // Without fsync a crash after rename could leave an empty file under the final name.
-  if (::fsync(fd) != 0) fail("flushing temporary file");
-  const int fd_to_close = fd;
-  fd = -1;
-  if (::close(fd_to_close) != 0) fail("closing temporary file");
-  return tmp;
+  if (::fsync(fd_) != 0) fail("flushing temporary file");
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) fail("closing temporary file");
+  return std::exchange(tmp_, std::string());
+}
+
+void FileReplacement::commit() {
+  const std::string tmp = finish();
+  if (std::rename(tmp.c_str(), path_.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot write '" + path_ + "': renaming temporary file: " + std::strerror(err));
+  }
+}
+
+std::string write_temporary_beside(const std::string& path, std::string_view content) {
+  FileReplacement f(path);
+  f.append(content);
+  return f.finish();
 }
 
 void write_file_atomically(const std::string& path, std::string_view content) {
-  const std::string tmp = write_temporary_beside(path, content);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path + "': renaming temporary file: " + std::strerror(err));
-  }
+  FileReplacement f(path);
+  f.append(content);
+  f.commit();
 }
 
 }  // namespace rths::analysis

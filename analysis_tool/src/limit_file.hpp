@@ -67,4 +67,31 @@ void write_file_atomically(const std::string& path, std::string_view content);
 // is left and std::runtime_error names the path.
 std::string write_temporary_beside(const std::string& path, std::string_view content);
 
+// The same for a file written in pieces (rths-log decode, as long as its log): append() goes to a
+// temporary file beside path; commit() flushes it to disk and renames it over path. Destroyed
+// without commit() (a failed run), it removes the temporary file and path stays as it was.
+// Every failure is std::runtime_error naming path, the temporary file removed.
+class FileReplacement {
+ public:
+  explicit FileReplacement(std::string path);
+  FileReplacement(const FileReplacement&) = delete;
+  FileReplacement& operator=(const FileReplacement&) = delete;
+  ~FileReplacement();
+
+  void append(std::string_view text);  // buffered: 64 KiB at a time
+  void commit();
+  // Flushes and closes the temporary file and hands it over: returns its name, for the caller to
+  // rename or remove (write_file_set).
+  std::string finish();
+
+ private:
+  void flush();
+  [[noreturn]] void fail(const char* step);
+  void discard() noexcept;
+
+  std::string path_, tmp_;
+  int fd_ = -1;
+  std::string buffer_;
+};
+
 }  // namespace rths::analysis
