@@ -9,19 +9,26 @@
 //   rths-log replay LOG --can IFACE [--direction T|R|all] [--speed X]
 //       sends the frames onto a bus with their original spacing (clock_nanosleep, absolute).
 // Scaling: --force-lsb-n, --displacement-lsb-m, --id-offset (as the rig was configured).
-// A malformed line stops decode and summary with "LOG:LINE:COLUMN: reason" and exit code 2; no
-// partial output file is left. Exit codes: 0 ok, 2 bad input, 3 output not written, 4 bus failure.
+// The log is streamed (sim::scan_candump_log), so memory does not grow with its length. A line
+// that is not a frame, a blank line or a comment ('#' first, or candump's DROPCOUNT) stops every
+// command with "LOG:LINE:COLUMN: reason" and exit code 2 before anything is written or sent;
+// replay also refuses timestamps that go backwards. Exit codes: 0 ok, 2 bad input, 3 output not
+// written, 4 bus failure.
 
 #include <CLI/CLI.hpp>
 #include <time.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
 #include <iostream>
 #include <map>
+#include <new>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <optional>
+#include <tuple>
 
 #include "candump_log.hpp"
 #include "frame_decoder.hpp"
@@ -47,24 +54,12 @@ const char* direction(const hal::CandumpLine& l) {
   return l.frame.direction == hal::Direction::tx ? "T" : "R";
 }
 
-std::string hex_id(std::uint32_t id) {
+// As the log writes it: 8 digits for a 29-bit identifier or an error class, so that 0x100 and
+// 0x00000100 stay two identifiers.
+std::string hex_id(const hal::LoggedFrame& f) {
   char b[16];
-  std::snprintf(b, sizeof b, "0x%03X", id);
+  std::snprintf(b, sizeof b, (f.flags & (hal::kLogExtended | hal::kLogError)) ? "0x%08X" : "0x%03X", f.frame.id);
   return b;
-}
-
-const char* result_name(protocol::DecodeResult r) {
-  switch (r) {
-    case protocol::DecodeResult::ok: return "ok";
-    case protocol::DecodeResult::wrong_id: return "not_rths";
-    case protocol::DecodeResult::wrong_format: return "wrong_format";
-    case protocol::DecodeResult::wrong_length: return "wrong_length";
-    case protocol::DecodeResult::bad_crc: return "bad_crc";
-    case protocol::DecodeResult::bad_mux: return "bad_mux";
-    case protocol::DecodeResult::bad_value: return "bad_value";
-    case protocol::DecodeResult::bad_config: return "bad_config";
-  }
-  return "?";
 }
 
 std::string number(double v) {
@@ -73,67 +68,139 @@ std::string number(double v) {
   return b;
 }
 
-std::string decode_log(const std::vector<Entry>& log, const std::string& format, const std::string& only,
-                       const protocol::Scaling& sc, std::uint16_t offset) {
-  std::ostringstream o;
-  std::vector<std::string> columns;
-  if (format == "csv")
-    o << (only.empty() ? "time_s,interface,direction,id,message,result,signal,value\n" : "");
-  for (const Entry& e : log) {
-    const hal::LoggedFrame& f = e.line.frame;
-    const sim::DecodedMessage d = sim::decode_message(f.frame, sc, offset);
-    if (!only.empty() && d.name != only) continue;
-    char tb[32];
-    std::snprintf(tb, sizeof tb, "%llu.%06llu", static_cast<unsigned long long>(f.timestamp_ns / 1000000000ULL),
-                  static_cast<unsigned long long>(f.timestamp_ns % 1000000000ULL / 1000ULL));
-    const std::string t = tb;
-    if (format == "jsonl") {
-      nlohmann::json j = {{"time_s", static_cast<double>(f.timestamp_ns) * 1e-9}, {"interface", e.line.interface_name.data()},
-                          {"direction", direction(e.line)}, {"id", f.frame.id}, {"message", d.name},
-                          {"result", result_name(d.result)}};
-      for (const auto& [name, v] : d.signals) j["signals"][name] = v;
-      o << j.dump() << "\n";
-    } else if (!only.empty()) {
-      if (columns.empty() && d.result == protocol::DecodeResult::ok) {
-        for (const auto& s : d.signals) columns.push_back(s.first);
-        o << "time_s,direction,result";
-        for (const auto& c : columns) o << "," << c;
-        o << "\n";
-      }
-      if (columns.empty()) continue;
-      o << t << "," << direction(e.line) << "," << result_name(d.result);
-      std::map<std::string, double> v(d.signals.begin(), d.signals.end());
-      for (const auto& c : columns) o << "," << (v.count(c) ? number(v[c]) : "");
-      o << "\n";
-    } else {
-      const std::string head = t + "," + e.line.interface_name.data() + "," + direction(e.line) + "," + hex_id(f.frame.id) + "," +
-                               d.name + "," + result_name(d.result);
-      if (d.signals.empty()) o << head << ",,\n";
-      for (const auto& [name, v] : d.signals) o << head << "," << name << "," << number(v) << "\n";
+// Where decode's text goes: standard output, or a temporary file renamed over --out at the end.
+class Output {
+ public:
+  explicit Output(const std::string& path) {
+    if (!path.empty()) file_.emplace(path);
+  }
+  void put(std::string_view text) {
+    if (file_) {
+      file_->append(text);
+    } else if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size()) {
+      throw std::runtime_error(std::string("cannot write to standard output: ") + std::strerror(errno));
     }
   }
-  return o.str();
+  void finish() {
+    if (file_) {
+      file_->commit();
+    } else if (std::fflush(stdout) != 0) {
+      throw std::runtime_error(std::string("cannot write to standard output: ") + std::strerror(errno));
+    }
+  }
+
+ private:
+  std::optional<analysis::FileReplacement> file_;
+};
+
+// The union of the signals of every frame of one message, in the decoder's order: a Feedback
+// carries its displacement in some frames only, so the first good frame alone would not do.
+void merge_columns(std::vector<std::string>& columns, const sim::DecodedMessage& d) {
+  std::size_t at = 0;
+  for (const auto& s : d.signals) {
+    auto it = std::find(columns.begin(), columns.end(), s.first);
+    if (it == columns.end()) it = columns.insert(columns.begin() + static_cast<std::ptrdiff_t>(at), s.first);
+    at = static_cast<std::size_t>(it - columns.begin()) + 1;
+  }
 }
 
-nlohmann::json summarise(const std::vector<Entry>& log, std::uint64_t queue_drops, std::uint64_t socket_drops,
-                         const protocol::Scaling& sc, std::uint16_t offset) {
+// Two passes over the log: the first checks every line (and finds --message's columns), so that a
+// bad log writes nothing, not even to standard output; the second writes a row per frame.
+int decode_log(const std::string& path, const std::string& format, const std::string& only, const protocol::Scaling& sc,
+               std::uint16_t offset, const std::string& out_path) {
+  std::vector<std::string> columns;
+  sim::scan_candump_log(path, sim::CandumpOrder::any, [&](const Entry& e) {
+    if (only.empty()) return;
+    const sim::DecodedMessage d = sim::decode_logged_frame(e.line.frame, sc, offset);
+    if (d.name == only) merge_columns(columns, d);
+  });
+  std::optional<Output> out;
+  try {
+    out.emplace(out_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rths-log: %s\n", e.what());
+    return 3;
+  }
+  try {
+    if (format == "csv") {
+      if (only.empty()) {
+        out->put("time_s,interface,direction,id,message,result,signal,value\n");
+      } else {
+        std::string head = "time_s,direction,result";
+        for (const auto& c : columns) head += "," + c;
+        out->put(head + "\n");
+      }
+    }
+    std::string row;
+    std::vector<const double*> values(columns.size());
+    sim::scan_candump_log(path, sim::CandumpOrder::any, [&](const Entry& e) {
+      const hal::LoggedFrame& f = e.line.frame;
+      const sim::DecodedMessage d = sim::decode_logged_frame(f, sc, offset);
+      if (!only.empty() && d.name != only) return;
+      char tb[32];
+      std::snprintf(tb, sizeof tb, "%llu.%06llu", static_cast<unsigned long long>(f.timestamp_ns / 1000000000ULL),
+                    static_cast<unsigned long long>(f.timestamp_ns % 1000000000ULL / 1000ULL));
+      row.clear();
+      if (format == "jsonl") {
+        nlohmann::json j = {{"time_s", static_cast<double>(f.timestamp_ns) * 1e-9}, {"interface", e.line.interface_name.data()},
+                            {"direction", direction(e.line)}, {"id", f.frame.id}, {"message", d.name},
+                            {"result", sim::status_name(d)}};
+        for (const auto& [name, v] : d.signals) j["signals"][name] = v;
+        row = j.dump() + "\n";
+      } else if (!only.empty()) {
+        row = std::string(tb) + "," + direction(e.line) + "," + sim::status_name(d);
+        for (std::size_t c = 0; c < columns.size(); ++c) {
+          values[c] = nullptr;
+          for (const auto& s : d.signals)
+            if (s.first == columns[c]) values[c] = &s.second;
+          row += values[c] ? "," + number(*values[c]) : ",";
+        }
+        row += "\n";
+      } else {
+        const std::string head = std::string(tb) + "," + e.line.interface_name.data() + "," + direction(e.line) + "," +
+                                 hex_id(f) + "," + d.name + "," + sim::status_name(d);
+        if (d.signals.empty()) row = head + ",,\n";
+        for (const auto& [name, v] : d.signals) row += head + "," + name + "," + number(v) + "\n";
+      }
+      out->put(row);
+    });
+    out->finish();
+  } catch (const sim::CandumpLogError&) {
+    throw;  // the log changed under us: bad input, exit 2 (the temporary file is removed)
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rths-log: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}
+
+struct Summary {
+  nlohmann::json json;
+  std::uint64_t frames = 0, queue_drops = 0, socket_drops = 0;
+};
+
+Summary summarise(const std::string& path, const protocol::Scaling& sc, std::uint16_t offset) {
   struct Stream {
     std::string message;
     std::uint64_t frames = 0, lengths = 0, bits = 0;
     std::map<std::string, std::uint64_t> results;
     protocol::SequenceTracker seq;
   };
-  std::map<std::pair<std::string, std::uint32_t>, Stream> streams;
+  // One stream per direction and 11-bit identifier; 29-bit identifiers (never rths) and error
+  // frames are one stream each per direction, so the table stays bounded whatever the log holds.
+  std::map<std::tuple<std::string, sim::FrameKind, std::uint32_t>, Stream> streams;
   std::uint64_t t0 = 0, t1 = 0, bits = 0;
-  for (const Entry& e : log) {
+  const sim::CandumpLogTotals totals = sim::scan_candump_log(path, sim::CandumpOrder::any, [&](const Entry& e) {
     const hal::LoggedFrame& f = e.line.frame;
-    if (t0 == 0 || f.timestamp_ns < t0) t0 = f.timestamp_ns;
-    t1 = std::max(t1, f.timestamp_ns);
-    Stream& s = streams[{direction(e.line), f.frame.id}];
-    const sim::DecodedMessage d = sim::decode_message(f.frame, sc, offset);
+    const bool first = streams.empty();
+    t0 = first ? f.timestamp_ns : std::min(t0, f.timestamp_ns);
+    t1 = first ? f.timestamp_ns : std::max(t1, f.timestamp_ns);
+    const sim::DecodedMessage d = sim::decode_logged_frame(f, sc, offset);
+    const bool grouped = d.kind == sim::FrameKind::extended || d.kind == sim::FrameKind::error;
+    Stream& s = streams[{direction(e.line), d.kind, grouped ? 0 : f.frame.id}];
     s.message = d.name;
     ++s.frames;
-    ++s.results[result_name(d.result)];
+    ++s.results[sim::status_name(d)];
     if (d.result == protocol::DecodeResult::ok && d.counter >= 0) s.seq.update(static_cast<std::uint8_t>(d.counter));
     // Worst case, stuff bits included, IFS not (docs/protocol.md); FD frames at the classic rate
     // for their arbitration part only would be less: counted as classic 8-byte chunks, an upper bound.
@@ -141,30 +208,38 @@ nlohmann::json summarise(const std::vector<Entry>& log, std::uint64_t queue_drop
                                   : protocol::bus_load::classic_frame_bits(f.frame.len);
     s.bits += b;
     bits += b;
-  }
-  const double span = t1 > t0 ? static_cast<double>(t1 - t0) * 1e-9 : 0.0;
-  nlohmann::json j;
-  j["frames"] = log.size();
+  });
+  const double span = static_cast<double>(t1 - t0) * 1e-9;
+  Summary out{nlohmann::json::object(), totals.frames, totals.queue_drops, totals.socket_drops};
+  nlohmann::json& j = out.json;
+  j["frames"] = totals.frames;
   j["span_s"] = span;
-  j["log_queue_drops"] = queue_drops;
-  j["socket_drops"] = socket_drops;
+  j["log_queue_drops"] = totals.queue_drops;
+  j["socket_drops"] = totals.socket_drops;
   // Each frame is on the bus once; a log with both directions of one node counts each once too.
   j["worst_case_bus_load"] = span > 0.0 ? static_cast<double>(bits) / span / protocol::bus_load::kClassicBitRate : 0.0;
+  j["streams"] = nlohmann::json::array();
   for (auto& [key, s] : streams) {
     const auto& c = s.seq.counts();
-    nlohmann::json js = {{"direction", key.first}, {"id", hex_id(key.second)}, {"message", s.message}, {"frames", s.frames},
+    const auto& [dir, kind, id] = key;
+    hal::LoggedFrame shown{};
+    shown.frame.id = id;
+    const std::string label = kind == sim::FrameKind::extended ? "29-bit" : kind == sim::FrameKind::error ? "error" : hex_id(shown);
+    nlohmann::json js = {{"direction", dir}, {"id", label}, {"message", s.message}, {"frames", s.frames},
                          {"rate_hz", span > 0.0 ? static_cast<double>(s.frames) / span : 0.0}, {"results", s.results},
                          {"sequence", {{"in_order", c.in_order}, {"repeated", c.repeated}, {"lost_events", c.lost_events},
                                        {"lost_frames", c.lost_frames}}}};
     j["streams"].push_back(js);
   }
-  return j;
+  return out;
 }
 
-int replay(const std::vector<Entry>& log, const std::string& iface, const std::string& which, double speed) {
-  hal::SocketCanPort port;
+int replay(const std::string& path, const std::string& iface, const std::string& which, double speed) {
+  // Every line checked, timestamps in order, before anything is sent: a log that goes back in
+  // time would make the spacing negative (an unsigned difference: a sleep of centuries).
   hal::SocketCanOptions opt;
-  for (const Entry& e : log) opt.fd = opt.fd || e.line.frame.frame.fd;
+  sim::scan_candump_log(path, sim::CandumpOrder::monotonic, [&](const Entry& e) { opt.fd = opt.fd || e.line.frame.frame.fd; });
+  hal::SocketCanPort port;
   opt.receive_frames = false;
   if (port.open(iface.c_str(), opt) != hal::SocketCanOpenStatus::ok) {
     std::fprintf(stderr, "rths-log: %s\n", port.last_error());
@@ -174,17 +249,19 @@ int replay(const std::vector<Entry>& log, const std::string& iface, const std::s
   clock_gettime(CLOCK_MONOTONIC, &start);
   const double s0 = static_cast<double>(start.tv_sec) + 1e-9 * static_cast<double>(start.tv_nsec);
   std::uint64_t first = 0, sent = 0, skipped = 0, failed = 0;
-  for (const Entry& e : log) {
+  bool started = false;
+  sim::scan_candump_log(path, sim::CandumpOrder::monotonic, [&](const Entry& e) {
     const hal::LoggedFrame& f = e.line.frame;
     if (which != "all" && (!e.line.has_direction || std::string(direction(e.line)) != which)) {
       ++skipped;
-      continue;
+      return;
     }
     if ((f.flags & (hal::kLogExtended | hal::kLogRemote | hal::kLogError)) != 0) {  // the HAL carries 11-bit data frames only
       ++skipped;
-      continue;
+      return;
     }
-    if (first == 0) first = f.timestamp_ns;
+    if (!started) first = f.timestamp_ns;
+    started = true;
     const double due = s0 + static_cast<double>(f.timestamp_ns - first) * 1e-9 / speed;
     timespec ts{static_cast<time_t>(due), static_cast<long>((due - std::floor(due)) * 1e9)};
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
@@ -200,7 +277,7 @@ int replay(const std::vector<Entry>& log, const std::string& iface, const std::s
     } else {
       ++failed;
     }
-  }
+  });
   std::printf("rths-log replay: %llu frames sent, %llu skipped, %llu failed\n", static_cast<unsigned long long>(sent),
               static_cast<unsigned long long>(skipped), static_cast<unsigned long long>(failed));
   return failed == 0 ? 0 : 4;
@@ -243,33 +320,21 @@ int run(int argc, char** argv) {
   if (disp_lsb > 0.0) sc.displacement_lsb_m = disp_lsb;
   if (!protocol::is_valid(sc)) throw BadInput("the scaling must be finite and > 0");
   if (!protocol::is_valid_id_offset(static_cast<std::uint16_t>(offset)) || offset < 0) throw BadInput("--id-offset must be 0, 0x20, 0x40 or 0x60");
-  const sim::CandumpLog read = sim::read_candump_log(path);  // CandumpLogError: exit 2, as every bad input
-  const std::vector<Entry>& log = read.frames;
-  const std::uint64_t qd = read.queue_drops, sd = read.socket_drops;
   if (dec->parsed()) {
     if (format != "csv" && format != "jsonl") throw BadInput("--format must be csv or jsonl");
-    const std::string text = decode_log(log, format, only, sc, static_cast<std::uint16_t>(offset));
-    if (out.empty()) {
-      std::cout << text;
-    } else {
-      try {
-        analysis::write_file_atomically(out, text);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "rths-log: %s\n", e.what());
-        return 3;
-      }
-    }
-    return 0;
+    return decode_log(path, format, only, sc, static_cast<std::uint16_t>(offset), out);
   }
   if (sum->parsed()) {
-    const nlohmann::json j = summarise(log, qd, sd, sc, static_cast<std::uint16_t>(offset));
+    const Summary sm = summarise(path, sc, static_cast<std::uint16_t>(offset));  // CandumpLogError: exit 2
+    const nlohmann::json& j = sm.json;
     if (json) {
       std::cout << j.dump(2) << "\n";
       return 0;
     }
-    std::printf("%s: %zu frames over %.3f s, worst-case bus load %.2f %%; log queue drops %llu, socket drops %llu\n",
-                path.c_str(), log.size(), j["span_s"].get<double>(), 100 * j["worst_case_bus_load"].get<double>(),
-                static_cast<unsigned long long>(qd), static_cast<unsigned long long>(sd));
+    std::printf("%s: %llu frames over %.3f s, worst-case bus load %.2f %%; log queue drops %llu, socket drops %llu\n",
+                path.c_str(), static_cast<unsigned long long>(sm.frames), j["span_s"].get<double>(),
+                100 * j["worst_case_bus_load"].get<double>(), static_cast<unsigned long long>(sm.queue_drops),
+                static_cast<unsigned long long>(sm.socket_drops));
     for (const auto& s : j["streams"]) {
       std::string res;
       for (const auto& [k, v] : s["results"].items()) res += " " + k + "=" + std::to_string(v.get<std::uint64_t>());
@@ -283,7 +348,7 @@ int run(int argc, char** argv) {
   }
   if (!(speed > 0.0) || !std::isfinite(speed)) throw BadInput("--speed must be > 0");
   if (which != "T" && which != "R" && which != "all") throw BadInput("--direction must be T, R or all");
-  return replay(log, iface, which, speed);
+  return replay(path, iface, which, speed);
 }
 
 }  // namespace
@@ -291,6 +356,10 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    // Memory does not grow with the log; this is a machine out of memory, not a bad file.
+    std::fprintf(stderr, "rths-log: out of memory\n");
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rths-log: %s\n", e.what());
     return 2;

@@ -95,4 +95,44 @@ DecodedMessage decode_message(const hal::CanFrame& frame, const protocol::Scalin
   return m;
 }
 
+DecodedMessage decode_logged_frame(const hal::LoggedFrame& frame, const protocol::Scaling& scaling,
+                                   std::uint16_t id_offset) {
+  DecodedMessage m;
+  if (frame.flags & hal::kLogError) {
+    m.kind = FrameKind::error;
+    m.name = "ErrorFrame";
+    m.signals = {{"ErrorClass", frame.frame.id}};
+    return m;
+  }
+  if (frame.flags & hal::kLogExtended) {
+    m.kind = FrameKind::extended;
+    return m;
+  }
+  if (frame.flags & hal::kLogRemote) {
+    m.kind = FrameKind::remote;
+    return m;
+  }
+  return decode_message(frame.frame, scaling, id_offset);
+}
+
+const char* status_name(const DecodedMessage& m) {
+  switch (m.kind) {
+    case FrameKind::error: return "error_frame";
+    case FrameKind::remote: return "remote_frame";
+    case FrameKind::extended: return "extended_id";
+    case FrameKind::data: break;
+  }
+  switch (m.result) {
+    case protocol::DecodeResult::ok: return "ok";
+    case protocol::DecodeResult::wrong_id: return "not_rths";
+    case protocol::DecodeResult::wrong_format: return "wrong_format";
+    case protocol::DecodeResult::wrong_length: return "wrong_length";
+    case protocol::DecodeResult::bad_crc: return "bad_crc";
+    case protocol::DecodeResult::bad_mux: return "bad_mux";
+    case protocol::DecodeResult::bad_value: return "bad_value";
+    case protocol::DecodeResult::bad_config: return "bad_config";
+  }
+  return "?";
+}
+
 }  // namespace rths::sim

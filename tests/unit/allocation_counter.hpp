@@ -11,5 +11,8 @@ namespace rths::test {
 void start_counting_allocations();
 // Stops counting and returns the number of allocations since start_counting_allocations().
 std::size_t stop_counting_allocations();
+// The largest single allocation (bytes) of the last counting period: what a reader that streams
+// must keep small whatever the length of its file.
+std::size_t largest_allocation();
 
 }  // namespace rths::test

@@ -84,7 +84,7 @@ LogOpenStatus CandumpLogWriter::open(const char* path, const char* interface_nam
     if (gmtime_r(&now, &tm) != nullptr) std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
     char header[256];
     const int n = std::snprintf(header, sizeof header,
-                                "# rths candump log: interface %s, opened %s; lines not starting with '(' are comments\n",
+                                "# rths candump log: interface %s, opened %s; lines starting with '#' are comments\n",
                                 interface_.data(), when);
     const int e = write_all(file_, header, static_cast<std::size_t>(n));
     if (e != 0) {
