@@ -1,5 +1,7 @@
 #include "excitation.hpp"
 
+#include "input_file.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -8,10 +10,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
+#include <new>
 #include <numbers>
 #include <optional>
 #include <string_view>
@@ -27,7 +27,7 @@ constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
 constexpr double kFirstTimeTolerance_s = 1e-9;
 constexpr double kStepRelativeTolerance = 1e-6;
 constexpr double kEndSlack = 1e-9;               // in steps: a sample this close to the end counts
-constexpr std::size_t kMaxGeneratedSamples = std::size_t{1} << 28;  // 2 GiB of doubles
+constexpr std::size_t kMaxCsvLine = 4096;  // a row is two numbers: far more than any needs
 
 std::string located_message(const std::string& source, std::uint32_t line, const std::string& message) {
   // Appended piece by piece: GCC 12 reports a false -Wrestrict for "literal" + std::string&&.
@@ -69,10 +69,6 @@ std::string shown(std::string_view text) {
   return s;
 }
 
-bool is_blank(std::string_view s) {
-  return s.find_first_not_of(" \t") == std::string_view::npos;
-}
-
 std::string_view trimmed(std::string_view s) {
   const auto b = s.find_first_not_of(" \t");
   if (b == std::string_view::npos) return {};
@@ -103,20 +99,6 @@ double parse_value(std::string_view raw, const char* column, const std::string& 
   return value;
 }
 
-std::string read_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw ExcitationError(path, 0, "cannot read: is a directory");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw ExcitationError(path, 0, std::string("cannot open file: ") + (err != 0 ? std::strerror(err) : "unknown error"));
-  }
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw ExcitationError(path, 0, "read error");
-  return text;
-}
-
 std::uint32_t line_number(std::size_t index) {
   return index >= std::numeric_limits<std::uint32_t>::max() ? std::numeric_limits<std::uint32_t>::max()
                                                              : static_cast<std::uint32_t>(index + 1);
@@ -126,7 +108,7 @@ std::uint32_t line_number(std::size_t index) {
 std::size_t whole_steps(double duration_s, double dt_s) {
   const double x = std::floor(duration_s / dt_s + kEndSlack);
   if (!(x >= 0.0)) return 0;
-  if (x >= static_cast<double>(kMaxGeneratedSamples)) return kMaxGeneratedSamples;
+  if (x >= static_cast<double>(kMaxRecordSamples)) return kMaxRecordSamples;
   return static_cast<std::size_t>(x);
 }
 
@@ -149,84 +131,127 @@ ExcitationError::ExcitationError(std::string source, std::uint32_t line, const s
       line_(line),
       message_(message) {}
 
-GroundMotion read_ground_motion_csv(const std::string& path) { return parse_ground_motion_csv(read_file(path), path); }
+namespace {
 
-GroundMotion parse_ground_motion_csv(std::string_view text, const std::string& path) {
-  if (text.substr(0, kUtf8Bom.size()) == kUtf8Bom) text.remove_prefix(kUtf8Bom.size());
-  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos)
-    throw ExcitationError(path, 1, "file is empty; expected the header \"" + std::string(kHeader) + "\"");
+// The normalised CSV form, one line at a time: the string and the file reader share it, and a
+// file is never held whole (only its samples are).
+class GroundMotionCsvParser {
+ public:
+  GroundMotionCsvParser(const std::string& path, std::size_t max_samples) : path_(path), max_samples_(max_samples) {
+    m_.source = path;
+  }
 
-  GroundMotion m;
-  m.source = path;
-  std::vector<double>& accel = m.accel_mps2;
-
-  double t_first = 0.0;
-  double t_prev = 0.0;
-  double dt_first = 0.0;
-  std::uint32_t prev_line = 0;
-  std::uint32_t last_data_line = 0;
-  std::optional<std::uint32_t> blank_line;  // first blank line seen after the header, if any
-
-  std::size_t line_index = 0;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    const std::size_t nl = text.find('\n', pos);
-    const bool at_end = nl == std::string_view::npos;
-    std::string_view line = text.substr(pos, at_end ? std::string_view::npos : nl - pos);
-    pos = at_end ? text.size() + 1 : nl + 1;
+  // One line without its '\n', line 1 first.
+  void line(std::string_view line, std::uint32_t ln) {
+    if (ln == 1 && line.substr(0, kUtf8Bom.size()) == kUtf8Bom) line.remove_prefix(kUtf8Bom.size());
+    if (line.find_first_not_of(" \t\r") == std::string_view::npos) {
+      if (ln == 1) header_blank_ = true;  // "file is empty", unless something follows
+      if (ln > 1 && !header_blank_ && !blank_line_) blank_line_ = ln;
+      return;
+    }
+    if (header_blank_) throw bad_header("");
+    if (line.size() > kMaxCsvLine)
+      throw ExcitationError(path_, ln, "line longer than " + std::to_string(kMaxCsvLine) + " characters");
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    const std::uint32_t ln = line_number(line_index++);
-
     if (ln == 1) {
-      if (line != kHeader)
-        throw ExcitationError(path, ln, "bad header " + shown(line) + "; expected exactly \"" + std::string(kHeader) + "\"");
-      continue;
+      if (line != kHeader) throw bad_header(line);
+      have_header_ = true;
+      return;
     }
-    if (is_blank(line)) {
-      if (!blank_line) blank_line = ln;
-      continue;
-    }
-    if (blank_line)
-      throw ExcitationError(path, *blank_line, "blank line inside the data (blank lines are allowed only at the end)");
+    if (blank_line_)
+      throw ExcitationError(path_, *blank_line_, "blank line inside the data (blank lines are allowed only at the end)");
 
     const std::size_t commas = static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
     if (commas != 1)
-      throw ExcitationError(path, ln, "expected 2 columns (time_s,accel_g), found " + std::to_string(commas + 1) +
-                                          ": " + shown(line));
+      throw ExcitationError(path_, ln, "expected 2 columns (time_s,accel_g), found " + std::to_string(commas + 1) +
+                                           ": " + shown(line));
     const std::size_t comma = line.find(',');
-    const double t = parse_value(line.substr(0, comma), "time_s", path, ln);
-    const double a_g = parse_value(line.substr(comma + 1), "accel_g", path, ln);
+    const double t = parse_value(line.substr(0, comma), "time_s", path_, ln);
+    const double a_g = parse_value(line.substr(comma + 1), "accel_g", path_, ln);
 
     if (!std::isfinite(a_g * kStandardGravity))
-      throw ExcitationError(path, ln, "accel_g value " + fmt(a_g) + " g is out of range: it overflows in m/s^2");
+      throw ExcitationError(path_, ln, "accel_g value " + fmt(a_g) + " g is out of range: it overflows in m/s^2");
+    std::vector<double>& accel = m_.accel_mps2;
     const std::size_t k = accel.size();  // index of this sample
     if (k == 0) {
       if (std::fabs(t) > kFirstTimeTolerance_s)
-        throw ExcitationError(path, ln, "first time is " + fmt(t) + " s; a record must start at t = 0 (within 1e-9 s)");
-      t_first = t;
+        throw ExcitationError(path_, ln, "first time is " + fmt(t) + " s; a record must start at t = 0 (within 1e-9 s)");
+      t_first_ = t;
     } else {
-      const double step = t - t_prev;
+      const double step = t - t_prev_;
       if (!(step > 0.0))
-        throw ExcitationError(path, ln, "time " + fmt(t) + " s is not after the previous time " + fmt(t_prev) +
-                                            " s (line " + std::to_string(prev_line) + "); times must increase strictly");
+        throw ExcitationError(path_, ln, "time " + fmt(t) + " s is not after the previous time " + fmt(t_prev_) +
+                                             " s (line " + std::to_string(prev_line_) + "); times must increase strictly");
       if (k == 1) {
-        dt_first = step;
-      } else if (std::fabs(step - dt_first) > kStepRelativeTolerance * dt_first) {
-        throw ExcitationError(path, ln, "non-uniform time step at sample " + std::to_string(k) + " (t = " + fmt(t) +
-                                            " s): step " + fmt(step) + " s differs from the first step " + fmt(dt_first) +
-                                            " s by more than 1e-6 of it");
+        dt_first_ = step;
+      } else if (std::fabs(step - dt_first_) > kStepRelativeTolerance * dt_first_) {
+        throw ExcitationError(path_, ln, "non-uniform time step at sample " + std::to_string(k) + " (t = " + fmt(t) +
+                                             " s): step " + fmt(step) + " s differs from the first step " + fmt(dt_first_) +
+                                             " s by more than 1e-6 of it");
       }
     }
+    if (k == max_samples_)
+      throw ExcitationError(path_, ln, "the record has more than " + std::to_string(max_samples_) +
+                                           " samples, the most a run takes (" + fmt(static_cast<double>(max_samples_) * dt_first_) +
+                                           " s at this step); cut or resample it");
     accel.push_back(a_g * kStandardGravity);
-    t_prev = t;
-    prev_line = ln;
-    last_data_line = ln;
+    t_prev_ = t;
+    prev_line_ = ln;
   }
 
-  if (accel.empty()) throw ExcitationError(path, 1, "no samples after the header; a record needs at least 2");
-  if (accel.size() < 2) throw ExcitationError(path, last_data_line, "only 1 sample; a record needs at least 2");
-  m.dt_s = (t_prev - t_first) / static_cast<double>(accel.size() - 1);
-  return m;
+  GroundMotion finish() {
+    if (!have_header_)
+      throw ExcitationError(path_, 1, "file is empty; expected the header \"" + std::string(kHeader) + "\"");
+    const std::vector<double>& accel = m_.accel_mps2;
+    if (accel.empty()) throw ExcitationError(path_, 1, "no samples after the header; a record needs at least 2");
+    if (accel.size() < 2) throw ExcitationError(path_, prev_line_, "only 1 sample; a record needs at least 2");
+    m_.dt_s = (t_prev_ - t_first_) / static_cast<double>(accel.size() - 1);
+    accel.size() < accel.capacity() / 2 ? m_.accel_mps2.shrink_to_fit() : void();
+    return std::move(m_);
+  }
+
+ private:
+  ExcitationError bad_header(std::string_view line) const {
+    return ExcitationError(path_, 1, "bad header " + shown(line) + "; expected exactly \"" + std::string(kHeader) + "\"");
+  }
+
+  const std::string& path_;
+  std::size_t max_samples_;
+  GroundMotion m_;
+  bool header_blank_ = false, have_header_ = false;
+  double t_first_ = 0.0, t_prev_ = 0.0, dt_first_ = 0.0;
+  std::uint32_t prev_line_ = 0;
+  std::optional<std::uint32_t> blank_line_;  // first blank line seen after the header, if any
+};
+
+}  // namespace
+
+GroundMotion read_ground_motion_csv(const std::string& path) {
+  GroundMotionCsvParser parser(path, kMaxRecordSamples);
+  try {
+    LineReader in(path, kMaxCsvLine);
+    std::string_view line;
+    bool too_long = false;
+    while (in.next(line, too_long)) parser.line(line, line_number(static_cast<std::size_t>(in.line_number() - 1)));
+  } catch (const InputFileError& e) {
+    throw ExcitationError(path, 0, e.what());
+  } catch (const std::bad_alloc&) {
+    throw ExcitationError(path, 0, "out of memory for the record's samples");
+  }
+  return parser.finish();
+}
+
+GroundMotion parse_ground_motion_csv(std::string_view text, const std::string& path, std::size_t max_samples) {
+  GroundMotionCsvParser parser(path, max_samples);
+  std::size_t line_index = 0;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    const bool at_end = nl == std::string_view::npos;
+    parser.line(text.substr(pos, at_end ? std::string_view::npos : nl - pos), line_number(line_index++));
+    pos = at_end ? text.size() : nl + 1;
+  }
+  return parser.finish();
 }
 
 GroundMotion load_run_excitation(const std::string& spec, double run_dt_s, double scale_g) {
@@ -268,7 +293,7 @@ GroundMotion sine_sweep(double amplitude_g, double f0_hz, double f1_hz, double r
   const double duration = (f1_hz - f0_hz) / rate_hz_per_s;
   const std::size_t steps = whole_steps(duration, dt_s);
   if (steps < 1) throw std::invalid_argument("sine_sweep: the sweep is shorter than one time step");
-  if (steps >= kMaxGeneratedSamples) throw std::invalid_argument("sine_sweep: too many samples (more than 2^28)");
+  if (steps >= kMaxRecordSamples) throw std::invalid_argument("sine_sweep: too many samples (more than 2^28)");
 
   GroundMotion m;
   m.source = "sine-sweep(" + fmt(amplitude_g) + " g, " + fmt(f0_hz) + " -> " + fmt(f1_hz) + " Hz, " +
@@ -307,7 +332,7 @@ GroundMotion resample(const GroundMotion& m, double dt_s) {
   const double duration = m.duration_s();
   const std::size_t steps = whole_steps(duration, dt_s);
   if (steps < 1) throw std::invalid_argument("resample: dt " + fmt(dt_s) + " s is longer than the record");
-  if (steps >= kMaxGeneratedSamples) throw std::invalid_argument("resample: too many samples (more than 2^28)");
+  if (steps >= kMaxRecordSamples) throw std::invalid_argument("resample: too many samples (more than 2^28)");
 
   GroundMotion out;
   out.source = m.source;

@@ -5,6 +5,7 @@
 // project's normalised CSV form (data/ground_motions/README.md) or generated (sine sweep).
 // Records on disk are in g; they are converted with standard gravity g = 9.80665 m/s^2 on read.
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -14,6 +15,9 @@
 namespace rths::sim {
 
 inline constexpr double kStandardGravity = 9.80665;  // m/s^2 per g (CGPM 1901)
+// The longest record a run takes, read or generated: 2^28 samples (2 GiB of doubles; 36 h at
+// 2048 Hz, 62 days at 0.02 s). A longer CSV is refused at its first sample too many.
+inline constexpr std::size_t kMaxRecordSamples = std::size_t{1} << 28;
 
 struct GroundMotion {
   std::string source;              // file path or "sine-sweep(...)"
@@ -47,12 +51,17 @@ class ExcitationError : public std::runtime_error {
 // around a value are ignored. The time column must start at 0 (within 1e-9 s), increase strictly,
 // and step uniformly: every step must be within 1e-6 * dt of dt, where dt is the first step.
 // The result's dt_s is the mean step (t_last - t_first) / (N - 1); samples are taken to be at
-// i * dt_s. Needs at least 2 samples. Throws ExcitationError for every violation, naming the
-// file and the offending line; source is the path as given.
+// i * dt_s. Needs at least 2 and at most kMaxRecordSamples samples; a line is at most 4096
+// characters. Throws ExcitationError for every violation, naming the file and the offending line;
+// source is the path as given. The file is read one line at a time: memory is its samples
+// (8 bytes each, up to twice that while the vector grows). Anything but a regular file (a FIFO,
+// /dev/zero, a directory) is refused without blocking on it.
 GroundMotion read_ground_motion_csv(const std::string& path);
 
 // The same from the file's contents; `source` names it in the errors (and in the result).
-GroundMotion parse_ground_motion_csv(std::string_view text, const std::string& source);
+// max_samples: the longest record taken (tests use a small one).
+GroundMotion parse_ground_motion_csv(std::string_view text, const std::string& source,
+                                     std::size_t max_samples = kMaxRecordSamples);
 
 // The excitation of a run whose tick is run_dt_s, as the programs' --excitation names it:
 // "sine-sweep" (0.15 g, 1 to 10 Hz at 0.45 Hz/s, sampled at the tick) or the path of a record

@@ -11,12 +11,14 @@
 #include <numbers>
 #include <optional>
 #include <random>
+#include <sys/stat.h>
 #include <stdexcept>
 #include <string>
 #include <system_error>
 #include <vector>
 
 #include "paths.hpp"
+#include "allocation_counter.hpp"
 #include "excitation.hpp"
 #include "test_files.hpp"
 #include "rths/control/ground_motion_buffer.hpp"
@@ -206,6 +208,60 @@ TEST(Excitation, DirectoryInsteadOfFile) {
   CHECK(e.has_value());
   STRCMP_CONTAINS((dir.path() + ": ").c_str(), e->what());
   STRCMP_CONTAINS("directory", e->what());
+}
+
+TEST(Excitation, FifoOrDeviceIsRefusedWithoutBlocking) {
+  TempDir dir;
+  CHECK(dir.ok());
+  const std::string fifo = dir.file("record.csv");
+  LONGS_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
+  std::optional<ExcitationError> e = read_error(fifo);  // used to block in open() for a writer
+  CHECK(e.has_value());
+  STRCMP_EQUAL((fifo + ": not a regular file (a FIFO)").c_str(), e->what());
+  e = read_error("/dev/zero");  // used to read until memory ran out (bad_alloc)
+  CHECK(e.has_value());
+  STRCMP_EQUAL("/dev/zero: not a regular file (a character device)", e->what());
+}
+
+TEST(Excitation, ARecordIsReadInTheMemoryOfItsSamples) {
+  // 100000 rows of 43 characters: 4.3 MB of text for 0.8 MB of samples. The whole text used to be
+  // read first (and a 10M-row file took over 2.6 GB).
+  std::string text = "time_s,accel_g\n";
+  for (int k = 0; k < 100000; ++k) {
+    char row[64];
+    std::snprintf(row, sizeof row, "%.15f,%.20f\n", k * 0.005, 0.001 * (k % 7));
+    text += row;
+  }
+  TempDir dir;
+  CHECK(dir.ok());
+  const std::string path = dir.write("long.csv", text);
+  rths::test::start_counting_allocations();
+  const GroundMotion m = rths::sim::read_ground_motion_csv(path);
+  rths::test::stop_counting_allocations();
+  UNSIGNED_LONGS_EQUAL(100000, m.accel_mps2.size());
+  DOUBLES_EQUAL(0.005, m.dt_s, 1e-12);
+  // The vector's last growth (131072 doubles) is the largest block: 1 MiB (and the leak
+  // detector's few bytes), a quarter of the text.
+  CHECK_TEXT(rths::test::largest_allocation() <= 131072 * sizeof(double) + 4096,
+             std::to_string(rths::test::largest_allocation()).c_str());
+}
+
+TEST(Excitation, ARecordLongerThanARunTakesIsRefusedAtItsFirstSampleTooMany) {
+  const std::string text = "time_s,accel_g\n0,0\n0.01,0.1\n0.02,0.2\n0.03,0.1\n";
+  UNSIGNED_LONGS_EQUAL(3, rths::sim::parse_ground_motion_csv(text.substr(0, 37), "r.csv", 3).accel_mps2.size());
+  try {
+    (void)rths::sim::parse_ground_motion_csv(text, "r.csv", 3);
+    FAIL("a fourth sample was taken");
+  } catch (const ExcitationError& e) {
+    UNSIGNED_LONGS_EQUAL(5, e.line());
+    STRCMP_CONTAINS("r.csv:5: the record has more than 3 samples, the most a run takes", e.what());
+  }
+  try {
+    (void)rths::sim::parse_ground_motion_csv("time_s,accel_g\n0,0\n" + std::string(5000, '1') + ",0\n", "w.csv");
+    FAIL("a 5000-character line was taken");
+  } catch (const ExcitationError& e) {
+    STRCMP_EQUAL("w.csv:3: line longer than 4096 characters", e.what());
+  }
 }
 
 TEST(Excitation, EmptyFile) {
