@@ -298,8 +298,13 @@ int run(int argc, char** argv) {
     lo.steps = steps;
     if (pade_order < 1 || pade_order > kMaxPadeOrder) throw BadInput("--pade-order must be 1..6");
     const LocusData d = compute_locus(m, lo);
-    write_or_fail(out_dir, with_plots(locus_outputs(m, d), locus_plot_scripts(), out_dir));
-    std::cout << critical_delay_table(m, d.critical) << "wrote " << out_dir << "/{poles_*.csv, mode_tracks.csv, damping.csv, *.png}\n";
+    const OutputFiles files = with_plots(locus_outputs(m, d), locus_plot_scripts(), out_dir);
+    write_or_fail(out_dir, files);
+    // The files as written: a plot with nothing to draw is left out (with_plots warned).
+    std::size_t pngs = 0;
+    for (const auto& f : files) pngs += f.first.ends_with(".png");
+    std::cout << critical_delay_table(m, d.critical) << "wrote " << files.size() << " files in " << out_dir
+              << " (poles_*.csv, mode_tracks.csv, damping.csv, " << pngs << " PNG plots)\n";
     return kOk;
   }
   if (*swp) {

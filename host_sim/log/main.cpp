@@ -38,6 +38,7 @@
 #include "rths/protocol/layout.hpp"
 #include "rths/protocol/sequence_tracker.hpp"
 #include "rths/version.hpp"
+#include "value_range.hpp"
 
 namespace {
 
@@ -287,8 +288,9 @@ int run(int argc, char** argv) {
   CLI::App app{"rths-log " + std::string(kVersion) + ": decode, summarise and replay candump -L logs of an rths bus"};
   app.require_subcommand(1);
   std::string path, format = "csv", only, out, iface, which = "T";
-  double force_lsb = 0.0, disp_lsb = 0.0, speed = 1.0;
-  int offset = 0;
+  std::optional<double> force_lsb, disp_lsb;  // given or not: a given value is never the default
+  double speed = 1.0;
+  long offset = 0;
   bool json = false;
   auto scaling = [&](CLI::App* c) {
     c->add_option("--force-lsb-n", force_lsb, "Protocol force LSB [N] (default 0.5)");
@@ -316,10 +318,12 @@ int run(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   protocol::Scaling sc;
-  if (force_lsb > 0.0) sc.force_lsb_n = force_lsb;
-  if (disp_lsb > 0.0) sc.displacement_lsb_m = disp_lsb;
-  if (!protocol::is_valid(sc)) throw BadInput("the scaling must be finite and > 0");
-  if (!protocol::is_valid_id_offset(static_cast<std::uint16_t>(offset)) || offset < 0) throw BadInput("--id-offset must be 0, 0x20, 0x40 or 0x60");
+  if (force_lsb) sc.force_lsb_n = analysis::require_in_range("--force-lsb-n", *force_lsb, analysis::kForceLsbRange);
+  if (disp_lsb)
+    sc.displacement_lsb_m = analysis::require_in_range("--displacement-lsb-m", *disp_lsb, analysis::kDisplacementLsbRange);
+  // Checked before the cast: 65536 would wrap to a valid 0.
+  if (offset < 0 || offset > 0x7FF || !protocol::is_valid_id_offset(static_cast<std::uint16_t>(offset)))
+    throw BadInput("--id-offset must be 0, 0x20, 0x40 or 0x60 (got " + std::to_string(offset) + ")");
   if (dec->parsed()) {
     if (format != "csv" && format != "jsonl") throw BadInput("--format must be csv or jsonl");
     return decode_log(path, format, only, sc, static_cast<std::uint16_t>(offset), out);

@@ -72,14 +72,14 @@ CandumpLogTotals scan_candump_log(const std::string& path, CandumpOrder order,
   CandumpLogParser parser(path, order);
   try {
     // One character more than the parser takes, so that it reports the line as too long.
-    LineReader in(path, hal::kCandumpMaxParsedLine);
+    analysis::LineReader in(path, "log", hal::kCandumpMaxParsedLine);
     std::string_view line;
     bool too_long = false;
     CandumpLogEntry e{hal::CandumpLine{}, 0};
     while (in.next(line, too_long)) {
       if (parser.parse(line, static_cast<std::size_t>(in.line_number()), e)) on_frame(e);
     }
-  } catch (const InputFileError& err) {
+  } catch (const analysis::InputFileError& err) {
     throw CandumpLogError(path + ": " + err.what());
   }
   return parser.totals();

@@ -75,7 +75,8 @@ CandumpLog parse_candump_log(std::string_view text, const std::string& source, C
 
 // Streams the file at `path`: on_frame for every frame, in the file's order, one line in memory at
 // a time. Refuses anything but a regular file (a FIFO, /dev/zero) without blocking on it.
-// CandumpLogError ("PATH: cannot open file: ...", "PATH: not a regular file (a FIFO)", or a bad line)
+// CandumpLogError ("PATH: cannot open log: ...", "PATH: cannot read log: it is a FIFO (named pipe), not a
+// regular file", or a bad line)
 // stops the scan; what on_frame has done by then is the caller's to discard.
 CandumpLogTotals scan_candump_log(const std::string& path, CandumpOrder order,
                                   const std::function<void(const CandumpLogEntry&)>& on_frame);

@@ -229,11 +229,11 @@ class GroundMotionCsvParser {
 GroundMotion read_ground_motion_csv(const std::string& path) {
   GroundMotionCsvParser parser(path, kMaxRecordSamples);
   try {
-    LineReader in(path, kMaxCsvLine);
+    analysis::LineReader in(path, "ground motion", kMaxCsvLine);
     std::string_view line;
     bool too_long = false;
     while (in.next(line, too_long)) parser.line(line, line_number(static_cast<std::size_t>(in.line_number() - 1)));
-  } catch (const InputFileError& e) {
+  } catch (const analysis::InputFileError& e) {
     throw ExcitationError(path, 0, e.what());
   } catch (const std::bad_alloc&) {
     throw ExcitationError(path, 0, "out of memory for the record's samples");
@@ -257,7 +257,8 @@ GroundMotion parse_ground_motion_csv(std::string_view text, const std::string& p
 GroundMotion load_run_excitation(const std::string& spec, double run_dt_s, double scale_g) {
   if (!std::isfinite(run_dt_s) || !(run_dt_s > 0.0))
     throw std::invalid_argument("load_run_excitation: the run's tick must be finite and > 0 s, got " + fmt(run_dt_s));
-  GroundMotion m = spec == "sine-sweep" ? sine_sweep(0.15, 1.0, 10.0, 0.45, run_dt_s) : read_ground_motion_csv(spec);
+  GroundMotion m = spec == "sine-sweep" ? sine_sweep(kRunSineSweep.amplitude_g, kRunSineSweep.f0_hz, kRunSineSweep.f1_hz,
+                                                          kRunSineSweep.rate_hz_per_s, run_dt_s) : read_ground_motion_csv(spec);
   if (m.dt_s < run_dt_s * (1.0 - 1e-9))
     throw ExcitationError(m.source, 0, "the record is sampled every " + fmt(m.dt_s) + " s, more finely than the run's tick of " +
                                            fmt(run_dt_s) + " s: the run would skip samples without an anti-alias filter; "

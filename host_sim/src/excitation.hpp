@@ -63,6 +63,12 @@ GroundMotion read_ground_motion_csv(const std::string& path);
 GroundMotion parse_ground_motion_csv(std::string_view text, const std::string& source,
                                      std::size_t max_samples = kMaxRecordSamples);
 
+// The sweep the programs' "--excitation sine-sweep" names: the paper's test.
+struct SineSweepSpec {
+  double amplitude_g, f0_hz, f1_hz, rate_hz_per_s;
+};
+inline constexpr SineSweepSpec kRunSineSweep{0.15, 1.0, 10.0, 0.45};
+
 // The excitation of a run whose tick is run_dt_s, as the programs' --excitation names it:
 // "sine-sweep" (0.15 g, 1 to 10 Hz at 0.45 Hz/s, sampled at the tick) or the path of a record
 // (read_ground_motion_csv), then scaled to scale_g when scale_g > 0 (scale_to_pga). The run

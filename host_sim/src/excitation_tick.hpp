@@ -6,10 +6,12 @@
 
 #include <string>
 
+#include "excitation.hpp"
+
 namespace rths::sim {
 
-// The sweep "sine-sweep" names: 1 -> 10 Hz (excitation.cpp, load_run_excitation).
-inline constexpr double kSineSweepEndHz = 10.0;
+// The sweep "sine-sweep" names ends at its highest frequency.
+inline constexpr double kSineSweepEndHz = kRunSineSweep.f1_hz;
 // Samples per period of the sweep's highest frequency that the tick must give at least: 10 keeps
 // the peak of a sampled sine within 5 % of the true one (cos(pi / 10) = 0.95).
 inline constexpr double kMinSamplesPerPeriod = 10.0;

@@ -197,7 +197,7 @@ TEST(Excitation, MissingFile) {
   const std::optional<ExcitationError> e = read_error(path);
   CHECK(e.has_value());
   UNSIGNED_LONGS_EQUAL(0, e->line());  // no line applies
-  STRCMP_CONTAINS((path + ": cannot open file").c_str(), e->what());
+  STRCMP_CONTAINS((path + ": cannot open ground motion: No such file or directory").c_str(), e->what());
   STRCMP_CONTAINS("No such file", e->what());
 }
 
@@ -217,10 +217,10 @@ TEST(Excitation, FifoOrDeviceIsRefusedWithoutBlocking) {
   LONGS_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
   std::optional<ExcitationError> e = read_error(fifo);  // used to block in open() for a writer
   CHECK(e.has_value());
-  STRCMP_EQUAL((fifo + ": not a regular file (a FIFO)").c_str(), e->what());
+  STRCMP_EQUAL((fifo + ": cannot read ground motion: it is a FIFO (named pipe), not a regular file").c_str(), e->what());
   e = read_error("/dev/zero");  // used to read until memory ran out (bad_alloc)
   CHECK(e.has_value());
-  STRCMP_EQUAL("/dev/zero: not a regular file (a character device)", e->what());
+  STRCMP_EQUAL("/dev/zero: cannot read ground motion: it is a character device, not a regular file", e->what());
 }
 
 TEST(Excitation, ARecordIsReadInTheMemoryOfItsSamples) {

@@ -253,10 +253,10 @@ TEST(LogCli, ALogThatIsNotARegularFileIsRefusedWithoutBlocking) {
   LONGS_EQUAL(0, ::mkfifo(fifo.c_str(), 0600));
   Result r = rths_log("summary '" + fifo + "'");  // used to block in open() for a writer
   LONGS_EQUAL_TEXT(2, r.code, rths::test::describe(r).c_str());
-  STRCMP_CONTAINS("fifo.log: not a regular file (a FIFO)", r.err.c_str());
+  STRCMP_CONTAINS("fifo.log: cannot read log: it is a FIFO (named pipe), not a regular file", r.err.c_str());
   r = rths_log("decode /dev/zero");  // used to read until memory ran out
   LONGS_EQUAL_TEXT(2, r.code, rths::test::describe(r).c_str());
-  STRCMP_CONTAINS("/dev/zero: not a regular file (a character device)", r.err.c_str());
+  STRCMP_CONTAINS("/dev/zero: cannot read log: it is a character device, not a regular file", r.err.c_str());
 }
 
 TEST_GROUP(CandumpLog){};
@@ -346,4 +346,25 @@ TEST(CandumpLog, AnEndlessLineStopsAtTheLimit) {
   } catch (const sim::CandumpLogError& e) {
     STRCMP_EQUAL((path + ":2:513: line longer than 512 characters").c_str(), e.what());
   }
+}
+
+// Issue 16: the scaling options in their ranges, by name; --id-offset 65536 used to wrap to 0 and
+// --force-lsb-n -1 to fall back to the default.
+TEST(LogCli, ScalingOptionsOutsideTheirRangeAreRefusedByName) {
+  const std::string log = tmp.write("empty.log", "");
+  const std::pair<std::string, std::string> cases[] = {
+      {"--id-offset 65536", "--id-offset must be 0, 0x20, 0x40 or 0x60 (got 65536)"},
+      {"--id-offset -32", "--id-offset must be 0, 0x20, 0x40 or 0x60 (got -32)"},
+      {"--force-lsb-n -1", "--force-lsb-n must be in [1e-06, 1000] N (got -1)"},
+      {"--displacement-lsb-m 0", "--displacement-lsb-m must be in [1e-09, 0.001] m (got 0)"},
+  };
+  for (const auto& [args, message] : cases) {
+    for (const char* command : {"summary", "decode"}) {
+      const Result r = rths_log(std::string(command) + " '" + log + "' " + args);
+      LONGS_EQUAL_TEXT(2, r.code, rths::test::describe(r).c_str());
+      STRCMP_CONTAINS(message.c_str(), r.err.c_str());
+    }
+  }
+  const Result ok = rths_log("summary '" + log + "' --id-offset 0x40 --force-lsb-n 0.002");
+  LONGS_EQUAL_TEXT(0, ok.code, rths::test::describe(ok).c_str());
 }
