@@ -22,8 +22,16 @@ bool in_range(double value, const ValueRange& r) {
 }
 
 std::string describe(const ValueRange& r) {
-  std::string s = (r.lo_open ? "(" : "[") + number_text(r.lo) + ", " + number_text(r.hi) + "]";
-  if (*r.unit != '\0') s += std::string(" ") + r.unit;
+  // Appended piece by piece: g++ 12 -O3 sees a false overlap (-Wrestrict) in "(" + std::string.
+  std::string s(r.lo_open ? "(" : "[");
+  s += number_text(r.lo);
+  s += ", ";
+  s += number_text(r.hi);
+  s += ']';
+  if (*r.unit != '\0') {
+    s += ' ';
+    s += r.unit;
+  }
   return s;
 }
 

@@ -21,7 +21,9 @@ struct ValueRange {
 // Model values (model files, and the values the design search may choose).
 inline constexpr ValueRange kMassRange{1e-6, 1e9, false, "kg"};
 inline constexpr ValueRange kStiffnessRange{1e-6, 1e13, false, "N/m"};
-inline constexpr ValueRange kDampingRatioRange{1e-6, 10.0, false, ""};  // given or derived
+// Given or derived. Wide: a damper specimen on a soft story is heavily overdamped (c = 2000 N s/m
+// on 1 kg and 1000 N/m is 31.6), and a pure damper more so.
+inline constexpr ValueRange kDampingRatioRange{1e-6, 1e6, false, ""};
 inline constexpr ValueRange kLambdaRange{1.0, 100.0, false, ""};        // Gui-lambda
 
 // Time step of an integration or a control tick: 1 us (the finest tick analysed) to 1 s.

@@ -273,7 +273,7 @@ TEST(ModelFile, ErrorDerivedValueOutOfRange) {
   CHECK_MODEL_ERROR(two_dof_with({{11, "mass_kg = 1e9"},
                                   {12, "stiffness_N_per_m = 1e13"},
                                   {13, "damping_Ns_per_m = 1e-300"}}),
-                    "bad.toml:13:20:", "story[2].damping_Ns_per_m = 1e-300 gives a damping ratio of 5e-312, outside [1e-06, 10]");
+                    "bad.toml:13:20:", "story[2].damping_Ns_per_m = 1e-300 gives a damping ratio of 5e-312, outside [1e-06, 1e+06]");
 }
 
 // Issue 16: stiffness 1e-300 N/m passed as "positive finite" and was analysed ("unstable
@@ -284,8 +284,8 @@ TEST(ModelFile, ValuesOutsideTheirPhysicalRangeAreRefused) {
   CHECK_MODEL_ERROR(two_dof_with({{5, "mass_kg = 1e-7"}}), "bad.toml:5:11:",
                     "story[1].mass_kg must be in [1e-06, 1e+09] kg (got 1e-07)");
   CHECK_MODEL_ERROR(two_dof_with({{5, "mass_kg = 2e9"}}), "bad.toml:5:11:", "story[1].mass_kg must be in");
-  CHECK_MODEL_ERROR(two_dof_with({{13, "damping_ratio = 11"}}), "bad.toml:13:17:",
-                    "story[2].damping_ratio must be in [1e-06, 10] (got 11)");
+  CHECK_MODEL_ERROR(two_dof_with({{13, "damping_ratio = 2e6"}}), "bad.toml:13:17:",
+                    "story[2].damping_ratio must be in [1e-06, 1e+06] (got 2e+06)");
   CHECK_MODEL_ERROR(two_dof_with({{12, "frequency_hz = 1e-9"}}), "bad.toml:12:16:",
                     "story[2].frequency_hz = 1e-09 gives a stiffness of");
   CHECK_MODEL_ERROR(two_dof_with({{2, "dt_s = 10"}}), "bad.toml:2:8:", "integration.dt_s must be in [1e-06, 1] s (got 10)");
