@@ -9,11 +9,14 @@
 //   a_n     = -M^-1 (K1 d_n + C1 v_n + U w_n),   w_n = Kr d_{n-k} + Cr v_{n-k} = L q_{n-k}
 //   q_{n+1} = q_n + dt (G0 q_n + H w_n),         from v+ = v + dt alpha a, d+ = d + dt v + dt^2 alpha a.
 // Its roots z solve det(z^k (x I - G0) - H L) = 0 with x = (z - 1)/dt, a polynomial of degree
-// 2M (k + 1) in z. By the argument principle on |z| = 1, with one interface (r = 1),
-//   roots outside = (eigenvalues of G0 outside) - W,   W = winding of 1 - z^-k L (x I - G0)^-1 H,
-// and W needs samples only where |L (xI - G0)^-1 H| nears 1 (a narrow band around resonances),
-// so the count costs the same at k = 10 and k = 10^6. A dense eigen-solve of the
-// (2M + k)-state recurrence could not reach w dt = 1e-6 (k ~ 10^5).
+// 2M (k + 1) in z. With G1 = G0 + H L, the undelayed loop, that is
+//   z^(2Mk) det(x I - G1) (1 + (1 - z^-k) L (x I - G1)^-1 H)     (one interface, r = 1),
+// so by the argument principle on |z| = 1
+//   roots outside = (eigenvalues of G1 outside) - W,   W = winding of 1 - (z^-k - 1) L (xI - G1)^-1 H.
+// At k = 0 the count is the undelayed recurrence's own eigenvalues. W needs fine samples only where
+// |L (xI - G1)^-1 H| is large (a narrow band around the loop's resonances), so the count costs the
+// same at k = 10 and k = 10^6; a dense eigen-solve of the (2M + k)-state recurrence could not reach
+// w dt = 1e-6 (k ~ 10^5). G1, not G0: a tested column leaves G0 a rigid mode on the circle (x = 0).
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
@@ -47,15 +50,16 @@ class GuiLambdaRecurrence {
     inc << dt * alpha, alpha;
     Eigen::MatrixXd kc(m, 2 * m);
     kc << f.K1, f.C1;
-    G0_ = -inc * minv * kc;
-    G0_.block(0, m, m, m) += Eigen::MatrixXd::Identity(m, m);
+    Eigen::MatrixXd G0 = -inc * minv * kc;
+    G0.block(0, m, m, m) += Eigen::MatrixXd::Identity(m, m);
     H_ = -inc * minv * f.U;
     L_.resize(1, 2 * m);
     L_ << f.Kr, f.Cr;
-    Eigen::EigenSolver<Eigen::MatrixXd> es(G0_, false);
+    G1_ = G0 + H_ * L_;
+    Eigen::EigenSolver<Eigen::MatrixXd> es(G1_, false);
     for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
       const cdx x = es.eigenvalues()(i);
-      if (x.real() + 0.5 * dt * std::norm(x) >= 0.0) ++g0_outside_;  // |1 + dt x| >= 1
+      if (x.real() + 0.5 * dt * std::norm(x) >= 0.0) ++g1_outside_;  // |1 + dt x| >= 1
     }
   }
 
@@ -66,9 +70,10 @@ class GuiLambdaRecurrence {
     auto f = [&](double th) {
       const double hs = std::sin(0.5 * th);
       const cdx x = cdx(-2.0 * hs * hs, std::sin(th)) / dt_;  // (e^{j th} - 1)/dt, no cancellation
-      const Eigen::MatrixXcd A = x * Eigen::MatrixXcd::Identity(G0_.rows(), G0_.cols()) - G0_.cast<cdx>();
+      const Eigen::MatrixXcd A = x * Eigen::MatrixXcd::Identity(G1_.rows(), G1_.cols()) - G1_.cast<cdx>();
       const cdx g = (L_.cast<cdx>() * A.partialPivLu().solve(H_.cast<cdx>()))(0, 0);
-      return 1.0 - std::polar(1.0, -std::fmod(dk * th, 2.0 * std::numbers::pi)) * g;
+      const double ph = std::fmod(dk * th, 2.0 * std::numbers::pi), hp = std::sin(0.5 * ph);
+      return 1.0 - cdx(-2.0 * hp * hp, -std::sin(ph)) * g;  // z^-k - 1, no 1 - cos
     };
     // Phase change over [0, pi] (the other half mirrors it): a geometric grid from far below the
     // slowest mode, each interval bisected until its two halves agree and each moves < 0.4 rad.
@@ -85,7 +90,7 @@ class GuiLambdaRecurrence {
     }
     const double w = total / std::numbers::pi;
     if (std::abs(w - std::round(w)) > 1e-6) return -1;
-    return g0_outside_ - static_cast<int>(std::lround(w));
+    return g1_outside_ - static_cast<int>(std::lround(w));
   }
 
  private:
@@ -99,18 +104,19 @@ class GuiLambdaRecurrence {
   }
 
   double slowest_theta() const {
-    Eigen::EigenSolver<Eigen::MatrixXd> es(G0_, false);
+    Eigen::EigenSolver<Eigen::MatrixXd> es(G1_, false);
     double w = std::numeric_limits<double>::infinity();
     for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) w = std::min(w, std::abs(es.eigenvalues()(i)));
     return std::min(w * dt_, 1.0);
   }
 
   double dt_;
-  Eigen::MatrixXd G0_, H_, L_;
-  int g0_outside_ = 0;
+  Eigen::MatrixXd G1_, H_, L_;
+  int g1_outside_ = 0;
 };
 
-// A random shear frame of 2-6 stories with its top block physical (one interface story).
+// A random shear frame of 2-6 stories with one interface story: its top block physical, or one
+// tested column (a physical story whose floors are numerical: the actuator imposes the drift).
 struct RandomFrame {
   std::vector<rths::model::Story> stories;
   double dt = 0.0;
@@ -123,12 +129,14 @@ RandomFrame random_frame(std::mt19937_64& rng) {
   };
   RandomFrame r;
   const int n = std::uniform_int_distribution<int>(2, 6)(rng);
-  const int first_physical = std::uniform_int_distribution<int>(1, n - 1)(rng);
+  const bool column = std::uniform_int_distribution<int>(0, 2)(rng) == 0;
+  const int first_physical = std::uniform_int_distribution<int>(column ? 0 : 1, n - 1)(rng);
   for (int i = 0; i < n; ++i) {
     const double m = log_uniform(0.2, 5.0), k = m * std::pow(2.0 * std::numbers::pi * log_uniform(0.5, 20.0), 2.0);
     const double zeta = log_uniform(0.01, 0.1);
-    const Substructure s = i >= first_physical ? Substructure::physical : Substructure::numerical;
-    r.stories.push_back({m, k, 2.0 * zeta * std::sqrt(k * m), s, s});
+    const bool physical = column ? i == first_physical : i >= first_physical;
+    const Substructure s = physical ? Substructure::physical : Substructure::numerical;
+    r.stories.push_back({m, k, 2.0 * zeta * std::sqrt(k * m), s, column ? Substructure::numerical : s});
   }
   const double w1 = natural_frequencies(assemble_frame(r.stories)).minCoeff();
   r.dt = log_uniform(1e-6, 0.5) / w1;
@@ -139,7 +147,8 @@ std::string describe(const RandomFrame& r, int trial) {
   std::string s = "trial " + std::to_string(trial) + ", dt " + std::to_string(r.dt) + ":";
   for (const auto& st : r.stories)
     s += " (" + std::to_string(st.mass_kg) + " kg, " + std::to_string(st.stiffness_N_per_m) + " N/m, " +
-         std::to_string(st.damping_Ns_per_m) + " Ns/m, " + (st.force_from == rths::model::Substructure::physical ? "P" : "N") + ")";
+         std::to_string(st.damping_Ns_per_m) + " Ns/m, " + (st.force_from == rths::model::Substructure::physical ? "P" : "N") +
+         (st.mass_from == rths::model::Substructure::physical ? "P" : "N") + ")";
   return s;
 }
 
