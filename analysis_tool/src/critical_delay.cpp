@@ -251,13 +251,14 @@ std::string verified_range_error(const FrameMatrices& f, const std::vector<Delay
                   m.minCoeff(), m.maxCoeff(), kMaxMassRatio);
     return buf;
   }
+  double w1 = -1.0;  // the frame's lowest natural frequency, solved once for all discrete methods
   for (const DelayModel& d : methods) {
     if (d.domain != Domain::discrete) continue;
     if (!(d.dt_s <= kTimeStepRange.hi)) {
       std::snprintf(buf, sizeof buf, "time step %g s: the discrete methods take dt <= %g s", d.dt_s, kTimeStepRange.hi);
       return buf;
     }
-    const double w1 = natural_frequencies(f).minCoeff();
+    if (w1 < 0.0) w1 = natural_frequencies(f).minCoeff();
     if (!(w1 * d.dt_s >= kMinOmegaDt)) {
       std::snprintf(buf, sizeof buf,
                     "time step %g s: the frame's lowest natural frequency %g rad/s gives w dt = %.3g, below %g, the smallest "
