@@ -1,10 +1,22 @@
 #include "frame_matrices.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <stdexcept>
+#include <string>
+
+#include "rths/model/partition.hpp"
 
 namespace rths::analysis {
 
+void require_runnable(const std::vector<model::Story>& stories) {
+  const model::PartitionCheck c = model::check_partition(stories.data(), stories.size());
+  if (c.ok()) return;
+  char why[320];
+  throw std::invalid_argument(std::string("stories: ") + model::describe(c, why, sizeof why));
+}
+
 FrameMatrices assemble_frame(const std::vector<model::Story>& stories) {
+  require_runnable(stories);
   const int n = static_cast<int>(stories.size());
   FrameMatrices f;
   f.M = Eigen::MatrixXd::Zero(n, n);
@@ -14,8 +26,7 @@ FrameMatrices assemble_frame(const std::vector<model::Story>& stories) {
   f.K2 = Eigen::MatrixXd::Zero(n, n);
 
   auto numerical_floor = [&](int floor) {  // floor 0 is the ground: neither side
-    return floor >= 1 && stories[static_cast<std::size_t>(floor - 1)].mass_from ==
-                             model::Substructure::numerical;
+    return model::numerical_floor(stories.data(), stories.size(), static_cast<std::size_t>(floor));
   };
 
   std::vector<Eigen::VectorXd> u_cols, drift_rows;

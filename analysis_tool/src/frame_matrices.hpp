@@ -28,8 +28,12 @@ struct FrameMatrices {
   int interfaces() const { return static_cast<int>(U.cols()); }
 };
 
+// Throws std::invalid_argument ("stories: " + model::describe) for a partition no rig can run
+// (rths/model/partition.hpp): every analysis method assembles its frame here or checks it so.
+void require_runnable(const std::vector<model::Story>& stories);
+
 // Precondition: stories non-empty with positive mass (the model reader guarantees it).
-// Cost: O(M^2) memory (dense), O(M) work per story.
+// Throws as require_runnable(). Cost: O(M^2) memory (dense), O(M) work per story.
 FrameMatrices assemble_frame(const std::vector<model::Story>& stories);
 
 // Undamped natural frequencies of the whole frame [rad/s], ascending.

@@ -21,6 +21,7 @@
 #include "input_file.hpp"
 #include "toml_characters.hpp"
 #include "value_range.hpp"
+#include "rths/model/partition.hpp"
 
 namespace rths::analysis {
 
@@ -112,19 +113,6 @@ double damping_ratio(const Story& s) {
 }
 
 bool positive_finite(double v) { return std::isfinite(v) && v > 0.0; }
-
-// Story i (from 1) spans floor i-1 and floor i. The delay of the physical substructure enters
-// the frame only where a physical story acts on a floor the controller integrates; floor j >= 1
-// belongs to stories[j-1].mass_from and the ground (floor 0) to neither side.
-bool delay_enters(const std::vector<Story>& stories) {
-  for (std::size_t i = 0; i < stories.size(); ++i) {
-    if (stories[i].force_from != Substructure::physical) continue;
-    const bool lower_numerical = i > 0 && stories[i - 1].mass_from == Substructure::numerical;
-    const bool upper_numerical = stories[i].mass_from == Substructure::numerical;
-    if (lower_numerical || upper_numerical) return true;
-  }
-  return false;
-}
 
 // Validates a parsed document and builds the model; every failure throws a located
 // ModelFileError. One error at a time: the first one usually explains the rest.
@@ -378,7 +366,9 @@ class ModelReader {
       fail(tables.front()->source(),
            "no story has substructure = \"numerical\": a hybrid test needs a numerical story");
 
-    if (!delay_enters(stories)) {
+    // The rule of which partitions a rig can run (rths/model/partition.hpp), said as every
+    // program says it. A frame without an interface story first gets the longer advice below.
+    if (model::interface_count(stories.data(), stories.size()) == 0) {
       const auto physical = std::ranges::find_if(
           stories, [](const Story& s) { return s.force_from == Substructure::physical; });
       const auto index = static_cast<std::size_t>(physical - stories.begin());
@@ -389,6 +379,11 @@ class ModelReader {
            "never exchange a delayed signal. If the specimen is a tested column carrying a "
            "numerical floor, add floor = \"numerical\" to the tested story (" +
                label + ")");
+    }
+    const model::PartitionCheck runnable = model::check_partition(stories.data(), stories.size());
+    if (!runnable.ok()) {
+      char why[320];
+      fail(tables[runnable.story - 1]->source(), model::describe(runnable, why, sizeof why));
     }
   }
 

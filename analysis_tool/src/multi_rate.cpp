@@ -6,7 +6,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "frame_matrices.hpp"
 #include "rths/control/command_generator.hpp"
+#include "rths/model/partition.hpp"
 
 namespace rths::analysis {
 namespace {
@@ -49,6 +51,7 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
     if (!(st(i).mass_kg > 0.0) || !std::isfinite(st(i).mass_kg) || !(st(i).stiffness_N_per_m >= 0.0) ||
         !std::isfinite(st(i).stiffness_N_per_m) || !(st(i).damping_Ns_per_m >= 0.0) || !std::isfinite(st(i).damping_Ns_per_m))
       bad("stories: story " + std::to_string(i + 1) + " needs a positive mass and finite, non-negative k and c");
+  require_runnable(stories);
 
   // Floor j (1-based, 0 = ground) among the numerical floors, or -1 (build_substructure).
   std::vector<int> index(static_cast<std::size_t>(count) + 1, -1);
@@ -73,9 +76,7 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
         m(bottom, top) -= value;
       }
     };
-    if (s.force_from == Substructure::numerical) {
-      if ((i > 0 && bottom < 0) || top < 0)
-        bad("stories: numerical story " + std::to_string(i + 1) + " joins a physical floor (the firmware cannot run it)");
+    if (s.force_from == Substructure::numerical) {  // on numerical floors (require_runnable)
       add(stiffness, s.stiffness_N_per_m);
       add(damping, s.damping_Ns_per_m);
       add(a_stiffness, s.stiffness_N_per_m);
@@ -98,7 +99,6 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
     row_list.push_back(row);
   }
   const int r = static_cast<int>(u_cols.size());
-  if (r == 0) bad("stories: no interface story (a physical story with a numerical floor at an end)");
   num.n = n;
   num.r = r;
   num.step = step;
@@ -132,12 +132,8 @@ Frame build_frame(const std::vector<model::Story>& stories, double step, double 
   MatrixXd Px = MatrixXd::Zero(count + 1, np), Pu = MatrixXd::Zero(count + 1, r);
   for (int p = 0; p < np; ++p) Px(physical[static_cast<std::size_t>(p)], p) = 1.0;
   std::vector<int> interface_story;
-  for (int i = 0; i < count; ++i) {
-    const bool bottom_num = i > 0 && st(i - 1).mass_from == Substructure::numerical;
-    const bool top_num = st(i).mass_from == Substructure::numerical;
-    if (st(i).force_from == Substructure::physical && (bottom_num || top_num)) interface_story.push_back(i);
-  }
-  if (static_cast<int>(interface_story.size()) != r) bad("stories: inconsistent interface stories");
+  for (int i = 0; i < count; ++i)
+    if (model::interface_story(stories.data(), stories.size(), static_cast<std::size_t>(i))) interface_story.push_back(i);
   for (int j = 0; j < r; ++j) {
     const int i = interface_story[static_cast<std::size_t>(j)];
     const bool top_num = st(i).mass_from == Substructure::numerical;

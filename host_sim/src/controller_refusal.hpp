@@ -13,7 +13,12 @@ template <class Ctl>
 std::string describe_configure_failure(const Ctl& ctl, control::ConfigureStatus status) {
   std::string why = "bad controller settings";
   if (status == control::ConfigureStatus::bad_model) {
-    why = control::describe(ctl.build_result());
+    if (ctl.build_result() == control::BuildResult::not_runnable) {
+      char buf[320];
+      why = model::describe(ctl.partition_check(), buf, sizeof buf);
+    } else {
+      why = control::describe(ctl.build_result());
+    }
   } else if (status == control::ConfigureStatus::bad_substructure) {
     why = control::describe(ctl.configure_result());
   } else if (status == control::ConfigureStatus::bad_config && ctl.configure_error() != nullptr) {

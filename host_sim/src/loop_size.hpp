@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "rths/model/partition.hpp"
 #include "rths/model/story.hpp"
 
 namespace rths::sim {
@@ -20,8 +21,7 @@ inline LoopSize loop_size(const std::vector<model::Story>& stories) {
   LoopSize s;
   for (std::size_t i = 0; i < stories.size(); ++i) {
     if (stories[i].mass_from == Substructure::numerical) ++s.numerical_floors;
-    const bool below = i > 0 && stories[i - 1].mass_from == Substructure::numerical;
-    if (stories[i].force_from == Substructure::physical && (below || stories[i].mass_from == Substructure::numerical)) ++s.actuators;
+    if (model::interface_story(stories.data(), stories.size(), i)) ++s.actuators;
   }
   return s;
 }

@@ -1,5 +1,7 @@
 #include "specimen.hpp"
 
+#include "rths/model/partition.hpp"
+
 namespace rths::sim {
 
 using model::Substructure;
@@ -9,10 +11,9 @@ Specimen::Specimen(const std::vector<model::Story>& s) : stories_(s) {
   for (int j = 1; j <= n; ++j)
     if (s[static_cast<std::size_t>(j - 1)].mass_from == Substructure::physical) physical_.push_back(j);
   for (int i = 0; i < n; ++i) {
-    const model::Story& st = s[static_cast<std::size_t>(i)];
-    const bool bottom_num = i > 0 && s[static_cast<std::size_t>(i - 1)].mass_from == Substructure::numerical;
-    const bool top_num = st.mass_from == Substructure::numerical;
-    if (st.force_from == Substructure::physical && (bottom_num || top_num)) interface_.push_back({i, bottom_num, top_num});
+    const auto at = static_cast<std::size_t>(i);
+    if (model::interface_story(s.data(), s.size(), at))
+      interface_.push_back({i, model::numerical_floor(s.data(), s.size(), at), model::numerical_floor(s.data(), s.size(), at + 1)});
   }
   reset();
 }

@@ -17,7 +17,7 @@ class Specimen {
   using ActuatorPositions = std::function<void(double, Eigen::VectorXd&, Eigen::VectorXd&)>;
   using GroundAccel = std::function<double(double)>;  // [m/s^2] as the specimen feels it
 
-  // Precondition: the stories form a valid partitioned frame (model::validate).
+  // Precondition: a frame a rig can run (model::check_partition, rths/model/partition.hpp).
   explicit Specimen(const std::vector<model::Story>& stories);
 
   int physical_floors() const { return static_cast<int>(physical_.size()); }

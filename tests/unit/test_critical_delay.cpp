@@ -188,7 +188,8 @@ void check_against_sweep(const std::vector<rths::model::Story>& s, double dt) {
 TEST(SweptLocusCrossCheck, PaperModel) { check_against_sweep(rths::test::paper_2dof(), 1.0 / 2048); }
 
 TEST(SweptLocusCrossCheck, TwoInterfaceStories) {
-  const auto s = rths::test::shear_frame({1, 3}, 4);  // N P N P: stories 2 and 4 physical
+  // Story 2 a tested column between numerical floors 1 and 2, story 4 physical on top.
+  const auto s = rths::test::shear_frame({1, 3}, 4, {1});
   LONGS_EQUAL(2, assemble_frame(s).interfaces());
   check_against_sweep(s, 1.0 / 1024);
 }

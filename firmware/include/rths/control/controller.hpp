@@ -131,6 +131,7 @@ class Controller {
     configure_error_ = check_config(cfg, dt_s, HistoryCapacity);
     if (configure_error_ != nullptr) return ConfigureStatus::bad_config;
     SubstructureParams<N, R> p;
+    partition_ = model::check_partition(stories, count);
     build_result_ = build_substructure<N, R>(stories, count, dt_s * cfg.substeps, lambda, p);
     if (build_result_ != BuildResult::ok) return ConfigureStatus::bad_model;
     configure_result_ = sub_.configure(p);
@@ -290,6 +291,8 @@ class Controller {
   }
   VecR last_target() const { return last_target_; }
   BuildResult build_result() const { return build_result_; }
+  // Which story broke the partition rule when build_result() is not_runnable (model::describe).
+  const model::PartitionCheck& partition_check() const { return partition_; }
   ConfigureResult configure_result() const { return configure_result_; }
   const crypto::Sha256Digest& model_hash() const { return model_hash_; }
   // Number of state transitions so far (tests use it to prove no hidden transition happens).
@@ -467,6 +470,7 @@ class Controller {
   crypto::Sha256Digest model_hash_{};
   limit::ArmCheck last_arm_check_ = limit::ArmCheck::ok;
   BuildResult build_result_ = BuildResult::ok;
+  model::PartitionCheck partition_{};
   ConfigureResult configure_result_ = ConfigureResult::ok;
 
   State state_ = State::idle;

@@ -5,13 +5,13 @@
 // with a numerical floor at an end is an interface story, one actuator: the actuator imposes the
 // numerical end's displacement (or, for a tested column between two numerical floors, the drift)
 // and returns the story's restoring force f = k drift + c drift-rate, drift = x_top - x_bottom.
-// Numerical stories must join numerical floors (or the ground): a numerical story resting on a
-// physical floor would need the specimen's motion as an input, which this loop does not have.
+// Only frames a rig can run are built (rths/model/partition.hpp, the one rule).
 // Allocation-free; O(count) work plus O(N^2) for the matrices.
 
 #include <cstddef>
 
 #include "rths/control/substructure.hpp"
+#include "rths/model/partition.hpp"
 #include "rths/model/story.hpp"
 
 namespace rths::control {
@@ -20,7 +20,7 @@ enum class BuildResult {
   ok,
   wrong_numerical_count,   // N differs from the number of numerical floors
   wrong_interface_count,   // R differs from the number of interface stories
-  numerical_on_physical,   // a numerical story joins a physical floor
+  not_runnable,            // the partition breaks model::check_partition (it says which story)
 };
 
 inline const char* describe(BuildResult r) {
@@ -28,7 +28,7 @@ inline const char* describe(BuildResult r) {
     case BuildResult::ok: return "ok";
     case BuildResult::wrong_numerical_count: return "the controller was built for another number of numerical floors";
     case BuildResult::wrong_interface_count: return "the controller was built for another number of actuators (interface stories)";
-    case BuildResult::numerical_on_physical: return "a numerical story joins a physical floor (unsupported)";
+    case BuildResult::not_runnable: return "no rig can run this partition of the frame";
   }
   return "?";
 }
@@ -37,9 +37,10 @@ template <int N, int R>
 BuildResult build_substructure(const model::Story* stories, std::size_t count, double dt_s, double lambda,
                                SubstructureParams<N, R>& out) {
   using model::Substructure;
+  if (count > 255) return BuildResult::wrong_numerical_count;
+  if (!model::check_partition(stories, count).ok()) return BuildResult::not_runnable;
   // Index of floor j (1-based) among the numerical floors, or -1.
   int index[256];
-  if (count > 255) return BuildResult::wrong_numerical_count;
   int n = 0;
   index[0] = -1;  // ground
   for (std::size_t j = 1; j <= count; ++j)
@@ -48,7 +49,7 @@ BuildResult build_substructure(const model::Story* stories, std::size_t count, d
 
   int r = 0;
   for (std::size_t i = 0; i < count; ++i)
-    if (stories[i].force_from == Substructure::physical && (index[i] >= 0 || index[i + 1] >= 0)) ++r;
+    if (model::interface_story(stories, count, i)) ++r;
   if (r != R) return BuildResult::wrong_interface_count;
 
   SubstructureParams<N, R> p;
@@ -69,7 +70,6 @@ BuildResult build_substructure(const model::Story* stories, std::size_t count, d
       }
     };
     if (s.force_from == Substructure::numerical) {
-      if ((i > 0 && bottom < 0) || top < 0) return BuildResult::numerical_on_physical;
       add(p.stiffness, s.stiffness_N_per_m);
       add(p.damping, s.damping_Ns_per_m);
       add(p.alpha_stiffness, s.stiffness_N_per_m);
