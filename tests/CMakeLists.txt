@@ -13,7 +13,7 @@ set(RTHS_UNIT_TESTS_analysis
   test_critical_delay.cpp test_critical_delay_property.cpp test_limit_file.cpp test_model_file.cpp)
 set(RTHS_UNIT_TESTS_host
   test_actuator_node.cpp test_bad_files.cpp test_controller_cli.cpp test_emulation.cpp test_excitation.cpp test_fault_matrix.cpp
-  test_bus_mode.cpp test_log_cli.cpp test_multi_rate_analysis.cpp test_multi_rate_loop.cpp test_partition.cpp test_rig_protection.cpp test_servo_actuator.cpp test_sim_cli.cpp)
+  test_bus_mode.cpp test_log_cli.cpp test_multi_rate_analysis.cpp test_multi_rate_loop.cpp test_partition.cpp test_rig_loop_analysis.cpp test_rig_protection.cpp test_servo_actuator.cpp test_sim_cli.cpp)
 set(RTHS_UNIT_TEST_LAYERS firmware hal analysis host)
 set(_rths_layer_libs_firmware rths_firmware)
 set(_rths_layer_libs_hal rths_hal_linux)
@@ -168,9 +168,10 @@ set_tests_properties(cross.aarch64_build PROPERTIES LABELS cross TIMEOUT 2400 FI
 # The multi-rate groups' bisections over rig-mode runs (MultiRateAcceptance, MultiRateRig) are left
 # out: under user-mode emulation they take about 5 minutes of CI's 90, and MultiRateLoop and
 # MultiRateAnalysis run the same multi-rate controller and lifted model on aarch64. So is
-# RigProtection (some 40 whole-record rig runs): the monitors' own groups run here.
+# RigProtection (some 40 whole-record rig runs): the monitors' own groups run here, and RigLoopRig
+# (rig-mode runs against the rig-loop method; RigLoopAnalysis runs the method here).
 add_test(NAME cross.aarch64_unit
-  COMMAND ctest --test-dir "${CMAKE_CURRENT_BINARY_DIR}/aarch64" -L unit -E "^unit[.](MultiRateAcceptance|MultiRateRig|RigProtection)$" -j2 --output-on-failure)
+  COMMAND ctest --test-dir "${CMAKE_CURRENT_BINARY_DIR}/aarch64" -L unit -E "^unit[.](MultiRateAcceptance|MultiRateRig|RigProtection|RigLoopRig)$" -j2 --output-on-failure)
 set_tests_properties(cross.aarch64_unit PROPERTIES LABELS cross TIMEOUT 1800 FIXTURES_REQUIRED aarch64 COST 400)
 add_test(NAME cross.aarch64_agrees_with_host
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cross/aarch64_agrees_with_host.sh" "${PROJECT_SOURCE_DIR}" "${CMAKE_BINARY_DIR}"

@@ -13,6 +13,8 @@
 #include <optional>
 #include <sstream>
 
+#include "actuator_option.hpp"
+#include "compensation_option.hpp"
 #include "design.hpp"
 #include "limit_command.hpp"
 #include "limit_file.hpp"
@@ -22,6 +24,8 @@
 #include "output_dir.hpp"
 #include "plot.hpp"
 #include "rate_options.hpp"
+#include "stable_delays.hpp"
+#include "stable_delays_report.hpp"
 #include "rths/version.hpp"
 #include "sweep.hpp"
 #include "value_range.hpp"
@@ -148,6 +152,23 @@ OutputFiles with_plots(OutputFiles files, const std::vector<std::string>& script
   return files;
 }
 
+// The --compensation and --compensated-delay-s pair as the rig-loop method takes it: poly:1..3
+// need the delay, none, poly:0 and adaptive refuse one (it would not be used).
+LoopCompensation rig_loop_compensation(const std::string& text, bool delay_given, double delay_s) {
+  rths::control::ControllerConfig cfg;
+  if (const std::string e = parse_compensation(text, cfg); !e.empty()) throw BadInput(e);
+  LoopCompensation c;
+  c.mode = cfg.compensation;
+  c.order = cfg.compensation == rths::control::CompensationMode::none ? 0 : cfg.polynomial_order;
+  const bool needs_delay = c.mode == rths::control::CompensationMode::polynomial && c.order > 0;
+  if (needs_delay && !delay_given) throw BadInput("--compensation " + text + " needs --compensated-delay-s (the delay the controller compensates)");
+  if (!needs_delay && delay_given)
+    throw BadInput("--compensated-delay-s is not used with --compensation " + text +
+                   (c.mode == rths::control::CompensationMode::adaptive ? " (adaptive compensates the estimated delay)" : ""));
+  if (needs_delay) c.compensated_delay_s = require_in_range("--compensated-delay-s", delay_s, kActuatorDelayRange);
+  return c;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"rths-analyze " + std::string(rths::kVersion) +
                ": critical time delay of real-time hybrid simulation (RTHS) loops"};
@@ -169,6 +190,15 @@ int run(int argc, char** argv) {
   cd->add_flag("--json", json, "Write a JSON document instead of the table");
   RateOptions rates;
   add_rate_options(*cd, rates);
+  std::string compensation = "none", actuator_text;
+  double compensated_delay = 0.0, rig_tau_max = 0.05;
+  cd->add_option("--compensation", compensation,
+                 "none | poly:N (N = 0..3) | adaptive: adds the rig-loop method, the loop as the rig runs it (the "
+                 "stable actuator delays)");
+  cd->add_option("--compensated-delay-s", compensated_delay, "poly:N: the delay the controller compensates [s]");
+  cd->add_option("--actuator", actuator_text,
+                 "none | first:T | third:T,FN,ZETA: the actuator's dynamics (default: the model's [actuator]); adds the rig-loop method");
+  cd->add_option("--tau-max-s", rig_tau_max, "Rig-loop method: largest actuator delay searched [s]")->capture_default_str();
 
   // limit
   double margin = 0.0;
@@ -238,6 +268,29 @@ int run(int argc, char** argv) {
 
   if (*cd) {
     const FrameModel m = load_model_file(model_path);
+    const bool rig = cd->count("--compensation") > 0 || cd->count("--actuator") > 0 || m.actuator_given;
+    if (rig) {
+      if (method) throw BadInput("--method and the rig-loop method exclude each other (drop --method: the rig loop is reported with all four)");
+      RigLoop loop;
+      loop.rates = multi_rate_loop(m, effective_dt(m, dt), rates);
+      loop.compensation = rig_loop_compensation(compensation, cd->count("--compensated-delay-s") > 0, compensated_delay);
+      loop.actuator = m.actuator;
+      if (cd->count("--actuator") > 0) {
+        if (const std::string e = parse_actuator_option("--actuator", actuator_text, loop.actuator); !e.empty()) throw BadInput(e);
+        if (m.actuator_given) std::cerr << override_note("rths-analyze", "--actuator", actuator_text);
+      }
+      require_in_range("--tau-max-s", rig_tau_max, kRigLoopTauMaxRange);
+      const StableDelaySet set = rig_loop_stable_delays(m.stories, loop, rig_tau_max);
+      const auto results = run_methods(m, select_methods(std::nullopt, pade_order, effective_dt(m, dt)));
+      if (json) {
+        nlohmann::json doc = critical_delay_document(m, results);
+        doc["results"].push_back(rig_loop_to_json(loop, set));
+        std::cout << doc.dump(2) << "\n";
+      } else {
+        std::cout << critical_delay_table(m, results) << rig_loop_table_lines(loop, set);
+      }
+      return kOk;
+    }
     if (cd->count("--substeps") > 0 || cd->count("--command-order") > 0 || cd->count("--target-latency-ticks") > 0) {
       if (method) throw BadInput("--method and the multi-rate options exclude each other (the multi-rate loop has one method)");
       return multi_rate_report(m, multi_rate_loop(m, effective_dt(m, dt), rates), json);

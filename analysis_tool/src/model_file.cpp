@@ -34,9 +34,11 @@ constexpr double two_pi = 2.0 * std::numbers::pi;
 
 // Known keys per table. The reader rejects anything else: an unknown key is almost always a
 // typo of a known one, and ignoring it would silently use a default or fail much later.
-constexpr std::array<std::string_view, 3> top_keys{"model", "integration", "story"};
+constexpr std::array<std::string_view, 4> top_keys{"model", "integration", "actuator", "story"};
 constexpr std::array<std::string_view, 2> model_keys{"name", "description"};
 constexpr std::array<std::string_view, 2> integration_keys{"lambda", "dt_s"};
+constexpr std::array<std::string_view, 4> actuator_keys{"dynamics", "time_constant_s", "natural_frequency_hz",
+                                                        "damping_ratio"};
 constexpr std::array<std::string_view, 7> story_keys{
     "mass_kg",          "stiffness_N_per_m", "frequency_hz", "damping_ratio",
     "damping_Ns_per_m", "substructure",      "floor"};
@@ -45,14 +47,16 @@ struct Section {
   std::string_view place;  // completes "it belongs ..." for keys written in the wrong table
   std::span<const std::string_view> keys;
 };
-constexpr std::array<Section, 4> sections{{{"at the top level, before any [table]", top_keys},
+constexpr std::array<Section, 5> sections{{{"at the top level, before any [table]", top_keys},
                                            {"in [model]", model_keys},
                                            {"in [integration]", integration_keys},
-                                           {"in [[story]]", story_keys}}};
+                                           {"in [[story]]", story_keys},
+                                           {"in [actuator]", actuator_keys}}};
 constexpr const Section& top_section = sections[0];
 constexpr const Section& model_section = sections[1];
 constexpr const Section& integration_section = sections[2];
 constexpr const Section& story_section = sections[3];
+constexpr const Section& actuator_section = sections[4];
 
 // Levenshtein distance; keys are short, so the plain two-row version is plenty.
 std::size_t edit_distance(std::string_view a, std::string_view b) {
@@ -132,6 +136,10 @@ class ModelReader {
     if (integration == nullptr)
       fail(root.source(), "missing [integration] table (it must give dt_s, the time step)");
     m.integration = read_integration(table_of(*integration, "integration"));
+    if (const toml::node* n = root.get("actuator")) {
+      m.actuator = read_actuator(table_of(*n, "actuator"));
+      m.actuator_given = true;
+    }
 
     read_stories(root, m.stories);
     return m;
@@ -274,6 +282,39 @@ class ModelReader {
     }
     if (const toml::node* n = t.get("description"))
       m.description = string_value(*n, "model.description");
+  }
+
+  // [actuator]: dynamics = "none" | "first-order" | "third-order" and the values that dynamics
+  // uses, no others (a time constant given to a pure delay would be silently ignored).
+  model::Actuator read_actuator(const toml::table& t) const {
+    reject_unknown_keys(t, actuator_section, "actuator.");
+    model::Actuator a;
+    const toml::node& d = required(t, "dynamics", "actuator.", "\"none\", \"first-order\" or \"third-order\"");
+    const std::string& word = string_value(d, "actuator.dynamics");
+    if (word == "none") a.dynamics = model::ActuatorDynamics::none;
+    else if (word == "first-order") a.dynamics = model::ActuatorDynamics::first_order;
+    else if (word == "third-order") a.dynamics = model::ActuatorDynamics::third_order;
+    else fail(d.source(), "actuator.dynamics must be \"none\", \"first-order\" or \"third-order\" (got " + value_text(d) + ")");
+    auto refuse_unused = [&](std::string_view key) {
+      if (const toml::node* n = t.get(key))
+        fail(n->source(), "actuator." + std::string(key) + " is not used by dynamics = \"" + word + "\"");
+    };
+    if (a.dynamics == model::ActuatorDynamics::none) {
+      refuse_unused("time_constant_s");
+    } else {
+      a.time_constant_s = ranged_number(required(t, "time_constant_s", "actuator.", "the servo's time constant in s"),
+                                        "actuator.time_constant_s", kServoTimeConstantRange);
+    }
+    if (a.dynamics == model::ActuatorDynamics::third_order) {
+      a.natural_frequency_hz = ranged_number(required(t, "natural_frequency_hz", "actuator.", "the oil column's natural frequency in Hz"),
+                                             "actuator.natural_frequency_hz", kOilColumnFrequencyRange);
+      if (const toml::node* n = t.get("damping_ratio"))
+        a.damping_ratio = ranged_number(*n, "actuator.damping_ratio", kOilColumnDampingRange);
+    } else {
+      refuse_unused("natural_frequency_hz");
+      refuse_unused("damping_ratio");
+    }
+    return a;
   }
 
   model::Integration read_integration(const toml::table& t) const {
@@ -458,6 +499,14 @@ FrameModel load_model_file(const std::string& path) {
   return parse_model(text, path);
 }
 
+nlohmann::json actuator_to_json(const model::Actuator& a) {
+  const bool lag = a.dynamics != model::ActuatorDynamics::none, third = a.dynamics == model::ActuatorDynamics::third_order;
+  return {{"dynamics", model::to_string(a.dynamics)},
+          {"time_constant_s", lag ? nlohmann::json(a.time_constant_s) : nlohmann::json(nullptr)},
+          {"natural_frequency_hz", third ? nlohmann::json(a.natural_frequency_hz) : nlohmann::json(nullptr)},
+          {"damping_ratio", third ? nlohmann::json(a.damping_ratio) : nlohmann::json(nullptr)}};
+}
+
 nlohmann::json model_to_json(const FrameModel& model) {
   nlohmann::json stories = nlohmann::json::array();
   for (const Story& s : model.stories) {
@@ -476,6 +525,7 @@ nlohmann::json model_to_json(const FrameModel& model) {
       {"description", model.description},
       {"source", model.source},
       {"integration", {{"lambda", model.integration.lambda}, {"dt_s", model.integration.dt_s}}},
+      {"actuator", actuator_to_json(model.actuator)},
       {"stories", std::move(stories)},
   };
 }

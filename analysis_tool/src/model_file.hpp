@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rths/model/actuator.hpp"
 #include "rths/model/story.hpp"
 
 namespace rths::analysis {
@@ -23,6 +24,9 @@ struct FrameModel {
   std::string source;                 // path or label the model was read from
   std::vector<model::Story> stories;  // from the ground up
   model::Integration integration;
+  // [actuator], optional: the transfer system's dynamics (dynamics none when the table is absent).
+  model::Actuator actuator;
+  bool actuator_given = false;  // the file has an [actuator] table
 };
 
 // what() is "FILE:LINE:COL: message" ("FILE: message" when the position is unknown), the
@@ -52,6 +56,9 @@ FrameModel parse_model(std::string_view toml_text, std::string_view source_name)
 // a device) or one over 16 MiB (read_small_file) is a ModelFileError too. Every value must lie in
 // its documented range (value_range.hpp, docs/cli.md "Value ranges").
 FrameModel load_model_file(const std::string& path);
+
+// An actuator model as the model file's [actuator] table writes it (unused values are null).
+nlohmann::json actuator_to_json(const model::Actuator& a);
 
 // The model as read, with each story's derived natural frequency and damping ratio.
 nlohmann::json model_to_json(const FrameModel& model);

@@ -1,6 +1,7 @@
 #pragma once
-// The critical delay of the multi-rate hybrid-test loop (docs/theory.md section 8), from a lifted
-// (monodromy) model of the loop the firmware and the rig emulator run:
+// The critical delay of the multi-rate hybrid-test loop (docs/theory.md section 8), from the lifted
+// (monodromy) model of the loop the firmware and the rig emulator run (lifted_loop.hpp), here
+// without delay compensation and with a pure-delay actuator:
 //   - the numerical substructure integrated with Gui-lambda at Delta t = N dt (the firmware's
 //     GuiLambdaSubstructure: correct() with the forces measured at the block's first tick, then
 //     predict() the next target);
@@ -36,40 +37,14 @@
 #include <complex>
 #include <vector>
 
+#include "lifted_loop.hpp"
 #include "rths/model/story.hpp"
 
 namespace rths::analysis {
 
-struct MultiRateLoop {
-  int substeps = 1;               // N >= 1 control ticks per integration step: Delta t = N tick_s
-  int command_order = 3;          // p in 1..3, the CommandGenerator's order (no effect when N = 1)
-  int target_latency_ticks = 0;   // L in 0..N-1: the target reaches the generator at block tick L
-  double tick_s = 1.0 / 2048;     // dt > 0, the control tick
-  double lambda = 4.0;            // Gui-lambda parameter > 0 (4: CR)
-};
-
-// Throws std::invalid_argument naming the bad field ("substeps", "command_order",
-// "target_latency_ticks", "tick_s", "lambda").
-void validate(const MultiRateLoop& loop);
-
-// The generator's command weights, measured on rths::control::CommandGenerator<1, double> with
-// a full history: row j (block tick j = 0..N-1, the command reached at s = (j + 1)/N) gives the
-// command as sum_i W(j, i) d_{b-i} (i = 0..3, the targets the block starts from, newest first)
-// + W(j, 4) d_{b+1} (the target set at tick L). Throws as validate().
-Eigen::MatrixXd command_generator_weights(const MultiRateLoop& loop);
-
-// The one-block map Phi(tau) and how its state is laid out (row offsets and sizes).
-struct MultiRateMap {
-  Eigen::MatrixXd phi;
-  int numerical_dofs = 0, interfaces = 0, physical_floors = 0;
-  int history_taps = 0;  // generator targets kept (each `interfaces` long)
-  int command_taps = 0;  // q + 2 commands kept (each `interfaces` long), newest first
-  // Offsets: d at 0, v at numerical_dofs, history, commands, then physical x and v.
-  int history_offset() const { return 2 * numerical_dofs; }
-  int command_offset() const { return history_offset() + history_taps * interfaces; }
-  int physical_offset() const { return command_offset() + command_taps * interfaces; }
-  int states() const { return static_cast<int>(phi.rows()); }
-};
+// The loop's rates (MultiRateLoop), validate() and command_generator_weights() are lifted_loop.hpp's.
+// The one-block map is LiftedLoop's, with no compensation and a pure-delay actuator.
+using MultiRateMap = LoopMap;
 
 // Phi(tau) for a frame as the firmware builds it (substructure_from_model.hpp): any frame whose
 // numerical stories join numerical floors, with at least one interface story. Throws

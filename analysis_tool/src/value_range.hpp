@@ -32,6 +32,7 @@ inline constexpr ValueRange kTimeStepRange{1e-6, 1.0, false, "s"};
 // Options.
 inline constexpr ValueRange kScaleGRange{0.0, 10.0, true, "g"};           // target PGA
 inline constexpr ValueRange kLocusTauMaxRange{0.0, 10.0, true, "s"};      // locus --tau-max-s
+inline constexpr ValueRange kRigLoopTauMaxRange{0.0, 0.5, true, "s"};     // critical-delay --tau-max-s (rig loop)
 inline constexpr ValueRange kDesignTargetTauRange{0.0, 1.0, true, "s"};   // the tau_cr search ends at 1 s
 inline constexpr ValueRange kSweepRatioRange{1e-3, 1e3, false, ""};       // A = w_P / w_N
 inline constexpr ValueRange kSweepOmegaRange{1e-3, 1e5, false, "rad/s"};  // w_N
@@ -41,6 +42,11 @@ inline constexpr ValueRange kDisplacementLsbRange{1e-9, 1e-3, false, "m"};  // +
 // The actuator's pure delay: a transfer system slower than 1 s is no real-time test.
 inline constexpr ValueRange kActuatorDelayRange{0.0, 1.0, false, "s"};
 inline constexpr ValueRange kActuatorTimeConstantRange{0.0, 1.0, false, "s"};  // first-order servo lag
+// The model file's [actuator] (model::Actuator): a servo lag or valve time constant, the oil
+// column's natural frequency and damping ratio.
+inline constexpr ValueRange kServoTimeConstantRange{0.0, 1.0, true, "s"};
+inline constexpr ValueRange kOilColumnFrequencyRange{0.01, 1e4, false, "Hz"};
+inline constexpr ValueRange kOilColumnDampingRange{1e-3, 100.0, false, ""};
 // Test-rig faults and sensor models (rths-actuator).
 inline constexpr ValueRange kRunTimeRange{0.0, 1e6, false, "s"};        // a moment of the run (--stuck-at ...)
 inline constexpr ValueRange kFrameRateRange{0.0, 1.0, false, ""};       // a fraction of the frames

@@ -425,7 +425,7 @@ int run(int argc, char** argv) {
   if (app.count("--wait-node-s") > 0) analysis::require_in_range("--wait-node-s", s.wait_node_s, analysis::kRunTimeRange);
   if (app.count("--rt-priority") > 0 && !(s.rt_priority >= 1 && s.rt_priority <= 99))
     throw BadInput("--rt-priority must be a SCHED_FIFO priority 1..99 (got " + std::to_string(s.rt_priority) + ")");
-  if (const std::string e = sim::parse_compensation(compensation, s.controller); !e.empty()) throw BadInput(e);
+  if (const std::string e = analysis::parse_compensation(compensation, s.controller); !e.empty()) throw BadInput(e);
   if (app.count("--compensated-delay-s") > 0)
     analysis::require_in_range("--compensated-delay-s", comp_delay, analysis::kActuatorDelayRange);
   if (s.controller.compensation == control::CompensationMode::polynomial) s.controller.compensated_delay_s = comp_delay;

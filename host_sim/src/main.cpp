@@ -157,7 +157,7 @@ int run(int argc, char** argv) {
   if (!(sample_lead >= 0.0 && sample_lead < step)) throw BadInput("--sample-lead-s must be >= 0 and below the tick (--dt)");
   req.bus_scaling = scaling;
   req.sample_lead_s = sample_lead;
-  if (const std::string e = sim::parse_compensation(compensation, req.controller); !e.empty()) throw BadInput(e);
+  if (const std::string e = analysis::parse_compensation(compensation, req.controller); !e.empty()) throw BadInput(e);
   req.controller.compensated_delay_s = comp_delay >= 0.0 ? comp_delay : delay;
   if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
   req.controller.interlock = interlock == "on";

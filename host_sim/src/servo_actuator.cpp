@@ -13,13 +13,7 @@ std::string validate(const ActuatorModel& m) {
     return "actuator delay ramp: times must be finite and the end delay >= 0";
   if (m.ramp_end_s > m.ramp_start_s && (m.ramp_end_delay_s - m.delay_s) / (m.ramp_end_s - m.ramp_start_s) >= 1.0)
     return "actuator delay ramp: the delay may not grow faster than 1 s/s (time would run backwards)";
-  if (m.dynamics != ActuatorDynamics::none && !(std::isfinite(m.time_constant_s) && m.time_constant_s > 0.0))
-    return "actuator time_constant_s must be > 0 with first- or third-order dynamics";
-  if (m.dynamics == ActuatorDynamics::third_order) {
-    if (!(std::isfinite(m.natural_frequency_hz) && m.natural_frequency_hz > 0.0))
-      return "actuator natural_frequency_hz must be > 0 with third-order dynamics";
-    if (!(std::isfinite(m.damping_ratio) && m.damping_ratio > 0.0)) return "actuator damping_ratio must be > 0";
-  }
+  if (const char* e = model::check(m)) return e;
   return {};
 }
 

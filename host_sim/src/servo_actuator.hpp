@@ -9,11 +9,8 @@
 //   tau(t) = delay_s, or along a linear ramp from delay_s (at ramp_start_s) to ramp_end_delay_s
 //   (at ramp_end_s) and held there; delay jitter moves each breakpoint later by a random amount
 //   (|N(0, jitter_s)|, kept in time order). Before the first breakpoint the reference is at rest.
-// Dynamics (the reference is what the servo loop tracks):
-//   none          u = r
-//   first_order   T u' + u = r
-//   third_order   a servo valve T v' + v = r driving a second-order oil column
-//                 u'' + 2 zeta wn u' + wn^2 u = wn^2 v (unit static gain)
+// Dynamics (the reference is what the servo loop tracks): model::Actuator
+// (rths/model/actuator.hpp), the one actuator model of the model file and the analysis.
 // Costs: command() amortised O(1) (one allocation, the breakpoint); reference() O(log n) in the
 // breakpoints kept; position() and advance() O(1) per actuator, without allocating after the first
 // call. forget_before() bounds the memory of a long run, and n.
@@ -24,16 +21,15 @@
 #include <random>
 #include <string>
 
+#include "rths/model/actuator.hpp"
+
 namespace rths::sim {
 
-enum class ActuatorDynamics { none, first_order, third_order };
+using model::ActuatorDynamics;
 
-struct ActuatorModel {
+// The dynamics (model::Actuator) plus what only an emulated run has: the delay, its ramp, jitter.
+struct ActuatorModel : model::Actuator {
   double delay_s = 0.0;  // pure delay, >= 0
-  ActuatorDynamics dynamics = ActuatorDynamics::none;
-  double time_constant_s = 0.0;      // first order: T; third order: the valve's T
-  double natural_frequency_hz = 0.0; // third order: the oil column's natural frequency
-  double damping_ratio = 0.7;        // third order
   double ramp_start_s = 0.0, ramp_end_s = 0.0, ramp_end_delay_s = 0.0;  // delay ramp; off when end <= start
   double jitter_s = 0.0;             // standard deviation of the extra delay of each breakpoint
   std::uint32_t seed = 1;            // of the jitter

@@ -18,8 +18,10 @@ case "$kind" in
     # emulation of other groups (PaperEmulation, ActuatorNode, the CLI groups; the monitors'
     # own groups) over long records and delay sweeps (RigEmulation: 144 s here), and
     # MultiRateAcceptance bisects over rig-mode runs of the multi-rate loop and the lifted model
-    # that MultiRateLoop, MultiRateAnalysis and MultiRateRig run here (222 s).
-    select=(-L '^unit$' -E '^unit\.(RigEmulation|RigProtection|MultiRateAcceptance)$') ;;
+    # that MultiRateLoop, MultiRateAnalysis and MultiRateRig run here (222 s). RigLoopRig checks
+    # the rig-loop method against rig-mode runs as MultiRateRig does, on the same LiftedLoop that
+    # RigLoopAnalysis and MultiRateRig run here.
+    select=(-L '^unit$' -E '^unit\.(RigEmulation|RigProtection|MultiRateAcceptance|RigLoopRig)$') ;;
   thread)
     config=()
     targets=(rths_firmware_tests rths_hal_tests)

@@ -17,6 +17,7 @@
 #include "analysis_test_support.hpp"
 #include "critical_delay.hpp"
 #include "multi_rate.hpp"
+#include "rig_identification.hpp"
 #include "rig_emulator.hpp"
 #include "rths/control/command_generator.hpp"
 #include "rths/control/substructure_from_model.hpp"
@@ -31,6 +32,10 @@ using analysis::MultiRateLoop;
 
 namespace {
 
+using test::ar_poles;
+using test::identified_log_rho;
+using test::rig_free_response;
+using test::rig_log_rho;
 constexpr double kTick = 1.0 / 2048;
 using cd = std::complex<double>;
 
@@ -41,63 +46,6 @@ MultiRateLoop loop_of(int substeps, int order, int latency, double tick = kTick)
   l.target_latency_ticks = latency;
   l.tick_s = tick;
   return l;
-}
-
-// The poles of an AR(order) model fitted by least squares to every `stride`-th sample of y from
-// `start` on. A free response of a linear time-invariant sampled loop is a sum of its modes; once
-// the fast ones have died out, the `order`/2 slowest pairs fit it exactly, and the poles are those
-// modes' eigenvalues (to the power stride). The stride keeps the poles apart (conditioning).
-Eigen::VectorXcd ar_poles(const std::vector<double>& y, std::size_t start, std::size_t stride, int order) {
-  std::vector<double> s;
-  for (std::size_t k = start; k < y.size(); k += stride) s.push_back(y[k]);
-  const int n = static_cast<int>(s.size());
-  Eigen::MatrixXd A(n - order, order);
-  Eigen::VectorXd b(n - order);
-  for (int k = order; k < n; ++k) {
-    for (int i = 1; i <= order; ++i) A(k - order, i - 1) = s[static_cast<std::size_t>(k - i)];
-    b(k - order) = s[static_cast<std::size_t>(k)];
-  }
-  const Eigen::VectorXd a = A.colPivHouseholderQr().solve(b);
-  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(order, order);
-  companion.row(0) = a.transpose();
-  for (int i = 1; i < order; ++i) companion(i, i - 1) = 1.0;
-  return companion.eigenvalues();
-}
-
-// log of the largest identified pole, per sample of y.
-double identified_log_rho(const std::vector<double>& y, std::size_t start, std::size_t stride, int order) {
-  return std::log(ar_poles(y, start, stride, order).cwiseAbs().maxCoeff()) / static_cast<double>(stride);
-}
-
-// The rig-mode emulation (firmware controller, single rate at dt, RK4 specimen behind a pure
-// delay) after a 20 ms ground pulse, interlock and limits out of the way: the first numerical
-// floor's displacement per tick, up to the end of the record.
-std::vector<double> rig_free_response(const std::vector<model::Story>& stories, double dt, double tau, double duration,
-                                      int rk4_substeps = 16) {
-  sim::RigOptions o;
-  o.dt_s = dt;
-  o.actuator.delay_s = tau;
-  o.duration_s = duration;
-  o.specimen_rk4_steps = rk4_substeps;
-  o.controller.interlock = false;
-  o.controller.envelope.stroke_m = 1e6;
-  o.controller.force_limit_N = 1e12;
-  o.controller.ramp_time_s = 0.0;
-  o.ground = [](double t) { return t < 0.02 ? 1.0 : 0.0; };
-  const sim::RigRun run = sim::run_rig_mode(stories, o);
-  CHECK_TRUE(run.error.empty());
-  std::vector<double> y;
-  const long end = std::lround(duration / dt);
-  for (long k = 0; k < end; ++k) y.push_back(run.numerical_m[static_cast<std::size_t>(k)](0));
-  return y;
-}
-
-// The rig's own growth per tick: its free response identified with one AR pole pair per floor,
-// from 0.5 s on, sampled every ~4 ms.
-double rig_log_rho(const std::vector<model::Story>& stories, double dt, double tau, int rk4_substeps = 16) {
-  const std::vector<double> y = rig_free_response(stories, dt, tau, 2.5, rk4_substeps);
-  const std::size_t stride = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(0.004 / dt)));
-  return identified_log_rho(y, static_cast<std::size_t>(std::lround(0.5 / dt)), stride, 2 * static_cast<int>(stories.size()));
 }
 
 // Where the rig goes unstable: bisection on the sign of its identified growth, in [lo, hi].

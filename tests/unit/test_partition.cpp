@@ -2,8 +2,7 @@
 // program applies it with the same message: the model reader, the analysis library (single- and
 // multi-rate), the controller's configure(), rths-analyze critical-delay and limit, rths-sim and
 // rths-actuator.
-#include <CppUTest/TestHarness.h>
-
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,6 +15,9 @@
 #include "rths/control/controller.hpp"
 #include "rths/model/partition.hpp"
 #include "test_files.hpp"
+
+// CppUTest last: its leak-detecting operator new macro must not reach the standard headers.
+#include <CppUTest/TestHarness.h>
 
 using rths::model::PartitionError;
 using rths::model::Story;

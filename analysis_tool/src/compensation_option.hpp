@@ -1,11 +1,11 @@
 #pragma once
-// The --compensation option shared by rths-sim and rths-controller: none | poly:N (N = 0..3) | adaptive.
+// The --compensation option shared by rths-analyze, rths-sim and rths-controller: none | poly:N (N = 0..3) | adaptive.
 
 #include <string>
 
 #include "rths/control/controller_config.hpp"
 
-namespace rths::sim {
+namespace rths::analysis {
 
 // Sets config.compensation (and polynomial_order for poly:N). Returns "" on success, else the
 // error message naming the option and the text; config is then unchanged.
@@ -23,4 +23,4 @@ inline std::string parse_compensation(const std::string& text, control::Controll
   return {};
 }
 
-}  // namespace rths::sim
+}  // namespace rths::analysis

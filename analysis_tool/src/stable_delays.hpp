@@ -1,0 +1,48 @@
+#pragma once
+// The rig-loop method: the set of actual actuator delays tau_a for which the loop the rig runs is
+// stable (docs/theory.md "The rig loop"). The loop is LiftedLoop's (lifted_loop.hpp): the
+// firmware's integrator, command generator and delay compensation, the command trajectory, the
+// actuator's dynamics and pure delay, the specimen in continuous time. Unlike tau_cr this set need
+// not be one interval: over-compensation can make small delays unstable, and a heavy damper read
+// through a piecewise-linear trajectory has narrow unstable windows (docs/theory.md).
+
+#include <string>
+#include <vector>
+
+#include "lifted_loop.hpp"
+#include "rths/model/story.hpp"
+
+namespace rths::analysis {
+
+inline constexpr const char* kRigLoopMethod = "rig-loop";
+
+struct DelayEdge {
+  double tau_s = 0.0;        // where rho(Phi) crosses 1 (to 1e-9 s)
+  double omega_rad_s = 0.0;  // frequency of the dominant mode on the edge's unstable side
+  bool destabilising = true; // stable below, unstable above (false: unstable below, stable above)
+};
+
+struct StableDelaySet {
+  // Stable intervals [lo, hi] of tau_a in seconds, ascending. lo = 0 when stable from no delay;
+  // hi = searched_tau_max_s when still stable at the search's limit (then no edge there).
+  std::vector<std::pair<double, double>> intervals;
+  std::vector<DelayEdge> edges;  // every crossing found, ascending
+  double searched_tau_max_s = 0.0;
+  double rho_at_zero = 0.0;  // spectral radius of the map at tau_a = 0
+  int evaluations = 0;       // maps solved
+  // The first interval's upper edge when it starts at 0 (the rig-loop tau_cr); 0 when unstable at 0.
+  double tau_cr_s() const;
+};
+
+// Scans tau_a = 0, dt/8, 2 dt/8, ... up to tau_max_s (the jumps of Phi at tau_a = q dt are grid
+// points, and a step of dt/8 moves the phase of any frequency the tick carries by less than pi/8:
+// multi_rate.hpp) and bisects every change of stability to 1e-9 s. A window of either kind shorter
+// than 1/16 of its mode's period between two grid points is missed.
+// Cost: 8 tau_max / dt maps of growing size (2 numerical floors + r (taps + q + 2) + continuous
+// states). Throws as LiftedLoop(), and std::invalid_argument for tau_max_s <= 0 ("tau_max_s").
+StableDelaySet rig_loop_stable_delays(const std::vector<model::Story>& stories, const RigLoop& loop, double tau_max_s);
+
+// "none", "poly:N", "adaptive" (the --compensation spelling).
+std::string compensation_name(const LoopCompensation& c);
+
+}  // namespace rths::analysis

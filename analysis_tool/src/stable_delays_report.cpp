@@ -1,0 +1,75 @@
+#include "stable_delays_report.hpp"
+
+#include <cstdio>
+
+#include "model_file.hpp"
+
+namespace rths::analysis {
+
+nlohmann::json rig_loop_to_json(const RigLoop& loop, const StableDelaySet& set) {
+  nlohmann::json j;
+  j["method"] = kRigLoopMethod;
+  j["compensation"] = compensation_name(loop.compensation);
+  j["compensated_delay_s"] = loop.compensation.mode == control::CompensationMode::polynomial
+                                 ? nlohmann::json(loop.compensation.compensated_delay_s)
+                                 : nlohmann::json(nullptr);
+  j["actuator"] = actuator_to_json(loop.actuator);
+  j["dt_s"] = loop.rates.tick_s;
+  j["substeps"] = loop.rates.substeps;
+  j["lambda"] = loop.rates.lambda;
+  const double tau_cr = set.tau_cr_s();
+  j["tau_cr_s"] = tau_cr > 0.0 && set.intervals.front().second < set.searched_tau_max_s ? nlohmann::json(tau_cr)
+                                                                                       : nlohmann::json(nullptr);
+  nlohmann::json iv = nlohmann::json::array();
+  for (const auto& [lo, hi] : set.intervals) iv.push_back({lo, hi});
+  j["stable_delay_intervals_s"] = iv;
+  nlohmann::json edges = nlohmann::json::array();
+  for (const DelayEdge& e : set.edges)
+    edges.push_back({{"tau_s", e.tau_s},
+                     {"omega_rad_s", e.omega_rad_s},
+                     {"direction", e.destabilising ? "destabilising" : "stabilising"}});
+  j["edges"] = edges;
+  j["searched_tau_max_s"] = set.searched_tau_max_s;
+  j["rho_at_zero"] = set.rho_at_zero;
+  return j;
+}
+
+std::string rig_loop_table_lines(const RigLoop& loop, const StableDelaySet& set) {
+  std::string out;
+  char line[320];
+  char tau[32] = "none", omega[32] = "-", dt[32];
+  std::snprintf(dt, sizeof dt, "%.6g", loop.rates.tick_s);
+  const double tau_cr = set.tau_cr_s();
+  if (tau_cr > 0.0 && set.intervals.front().second < set.searched_tau_max_s) {
+    std::snprintf(tau, sizeof tau, "%.4f", tau_cr * 1e3);
+    std::snprintf(omega, sizeof omega, "%.3f", set.edges.front().omega_rad_s);
+  }
+  std::string what = compensation_name(loop.compensation);
+  if (loop.compensation.mode == control::CompensationMode::polynomial) {
+    char c[48];
+    std::snprintf(c, sizeof c, " at %.4g ms", loop.compensation.compensated_delay_s * 1e3);
+    what += c;
+  }
+  what += std::string(", actuator ") + model::to_string(loop.actuator.dynamics);
+  if (set.intervals.empty() || set.intervals.front().first > 0.0) what += ", unstable without delay";
+  std::snprintf(line, sizeof line, "%-17s %5s %12s %12s %15s %14s  %s\n", kRigLoopMethod, "-", dt, tau, omega, "-",
+                what.c_str());
+  out += line;
+  std::string iv = "  stable actuator delays [ms]:";
+  if (set.intervals.empty()) iv += " none";
+  for (const auto& [lo, hi] : set.intervals) {
+    char s[64];
+    std::snprintf(s, sizeof s, " [%.4f, %.4f]", lo * 1e3, hi * 1e3);
+    iv += s;
+  }
+  std::snprintf(line, sizeof line, " (searched to %.4g ms)\n", set.searched_tau_max_s * 1e3);
+  out += iv + line;
+  for (const DelayEdge& e : set.edges) {
+    std::snprintf(line, sizeof line, "  edge %.4f ms at %.3f rad/s, %s\n", e.tau_s * 1e3, e.omega_rad_s,
+                  e.destabilising ? "destabilising" : "stabilising");
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace rths::analysis

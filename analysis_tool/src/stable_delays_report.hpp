@@ -1,0 +1,20 @@
+#pragma once
+// The rig-loop method's result as a `critical-delay` results[] entry (JSON) and as table lines.
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "stable_delays.hpp"
+
+namespace rths::analysis {
+
+// method "rig-loop"; compensation, compensated_delay_s (null for none and adaptive), actuator,
+// dt_s, substeps, lambda, tau_cr_s (the first interval's upper edge when it starts at 0, else
+// null), stable_delay_intervals_s ([lo, hi] ascending), edges (tau_s, omega_rad_s, direction),
+// searched_tau_max_s, rho_at_zero.
+nlohmann::json rig_loop_to_json(const RigLoop& loop, const StableDelaySet& set);
+
+// One line in the critical-delay table's columns, then the stable intervals and their edges.
+std::string rig_loop_table_lines(const RigLoop& loop, const StableDelaySet& set);
+
+}  // namespace rths::analysis
