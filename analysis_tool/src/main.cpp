@@ -6,6 +6,7 @@
 //   3 an output could not be written   4 no answer (no critical delay, design target unreachable)
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,6 +27,7 @@
 #include "rate_options.hpp"
 #include "stable_delays.hpp"
 #include "stable_delays_report.hpp"
+#include "stability_chart.hpp"
 #include "rths/version.hpp"
 #include "sweep.hpp"
 #include "value_range.hpp"
@@ -152,6 +154,18 @@ OutputFiles with_plots(OutputFiles files, const std::vector<std::string>& script
   return files;
 }
 
+// The rig-loop search's limit when --tau-max-s is not given: past the compensated delay by three
+// times the uncompensated discrete-exact tau_cr (an edge further out is no test one plans), at least
+// 10 ms, at most the option's range. The search costs about (tau_max / dt)^4: 0.2 s at 20 ms and
+// 1/2048 s for the paper model, 3 s at 50 ms (docs/performance.md).
+double default_rig_tau_max(const std::vector<CriticalDelayResult>& results, double compensated_delay_s) {
+  double tau_cr = 0.0;
+  for (const CriticalDelayResult& r : results)
+    if (r.method.domain == Domain::discrete && r.method.kind == DelayKind::exact && r.found) tau_cr = r.tau_cr_s;
+  const double tau_max = tau_cr > 0.0 ? compensated_delay_s + 3.0 * tau_cr : 0.05;
+  return std::clamp(tau_max, 0.01, kRigLoopTauMaxRange.hi);
+}
+
 // The --compensation and --compensated-delay-s pair as the rig-loop method takes it: poly:1..3
 // need the delay, none, poly:0 and adaptive refuse one (it would not be used).
 LoopCompensation rig_loop_compensation(const std::string& text, bool delay_given, double delay_s) {
@@ -191,14 +205,16 @@ int run(int argc, char** argv) {
   RateOptions rates;
   add_rate_options(*cd, rates);
   std::string compensation = "none", actuator_text;
-  double compensated_delay = 0.0, rig_tau_max = 0.05;
+  double compensated_delay = 0.0, rig_tau_max = 0.0;
   cd->add_option("--compensation", compensation,
                  "none | poly:N (N = 0..3) | adaptive: adds the rig-loop method, the loop as the rig runs it (the "
                  "stable actuator delays)");
   cd->add_option("--compensated-delay-s", compensated_delay, "poly:N: the delay the controller compensates [s]");
   cd->add_option("--actuator", actuator_text,
                  "none | first:T | third:T,FN,ZETA: the actuator's dynamics (default: the model's [actuator]); adds the rig-loop method");
-  cd->add_option("--tau-max-s", rig_tau_max, "Rig-loop method: largest actuator delay searched [s]")->capture_default_str();
+  cd->add_option("--tau-max-s", rig_tau_max,
+                 "Rig-loop method: largest actuator delay searched [s] (default: the compensated delay + 3 x the "
+                 "discrete-exact tau_cr, at least 10 ms)");
 
   // limit
   double margin = 0.0;
@@ -243,6 +259,19 @@ int run(int argc, char** argv) {
   swp->add_flag("--trace-modes", sw.trace_modes, "Name the critical mode of every point (slower)");
   swp->add_flag("--quiet", quiet, "No progress indication");
 
+  // chart
+  int chart_points = 100;
+  double chart_tau_max = 0.0;
+  std::string chart_actuator;
+  auto* chr = app.add_subcommand("chart", "Stability chart of the rig loop over (compensated delay, actuator delay) per poly order: CSV and plots");
+  chr->add_option("model", model_path, "Model file (TOML)")->required();
+  chr->add_option("--out", out_dir, "Output directory")->required();
+  chr->add_option("--dt", dt, "Control tick [s] (default: the model's dt_s)");
+  chr->add_option("--actuator", chart_actuator, "none | first:T | third:T,FN,ZETA (default: the model's [actuator])");
+  chr->add_option("--tau-max-s", chart_tau_max, "Both axes run 0..this [s] (default: 3 x the discrete-exact tau_cr, at least 10 ms)");
+  chr->add_option("--points", chart_points, "Grid points per axis")->capture_default_str()->check(CLI::Range(2, 1000));
+  add_rate_options(*chr, rates);
+
   // design
   int story = 1;
   std::string parameter = "mass", design_method = "discrete-pade", write_model;
@@ -279,9 +308,13 @@ int run(int argc, char** argv) {
         if (const std::string e = parse_actuator_option("--actuator", actuator_text, loop.actuator); !e.empty()) throw BadInput(e);
         if (m.actuator_given) std::cerr << override_note("rths-analyze", "--actuator", actuator_text);
       }
-      require_in_range("--tau-max-s", rig_tau_max, kRigLoopTauMaxRange);
-      const StableDelaySet set = rig_loop_stable_delays(m.stories, loop, rig_tau_max);
       const auto results = run_methods(m, select_methods(std::nullopt, pade_order, effective_dt(m, dt)));
+      if (cd->count("--tau-max-s") > 0) {
+        require_in_range("--tau-max-s", rig_tau_max, kRigLoopTauMaxRange);
+      } else {
+        rig_tau_max = default_rig_tau_max(results, loop.compensation.compensated_delay_s);
+      }
+      const StableDelaySet set = rig_loop_stable_delays(m.stories, loop, rig_tau_max);
       if (json) {
         nlohmann::json doc = critical_delay_document(m, results);
         doc["results"].push_back(rig_loop_to_json(loop, set));
@@ -339,6 +372,30 @@ int run(int argc, char** argv) {
                 a.tau_cr_s * 1e3, method_name, a.dt_s, rate.c_str(), a.trip_threshold_s() * 1e3, a.margin_s * 1e3,
                 a.critical_mode);
     std::printf("wrote %s and %s\n", limit_out.c_str(), header_out.c_str());
+    return kOk;
+  }
+  if (*chr) {
+    const FrameModel m = load_model_file(model_path);
+    RigLoop loop;
+    loop.rates = multi_rate_loop(m, effective_dt(m, dt), rates);
+    loop.actuator = m.actuator;
+    if (chr->count("--actuator") > 0) {
+      if (const std::string e = parse_actuator_option("--actuator", chart_actuator, loop.actuator); !e.empty()) throw BadInput(e);
+      if (m.actuator_given) std::cerr << override_note("rths-analyze", "--actuator", chart_actuator);
+    }
+    if (chr->count("--tau-max-s") > 0) {
+      require_in_range("--tau-max-s", chart_tau_max, kRigLoopTauMaxRange);
+    } else {
+      chart_tau_max = default_rig_tau_max(run_methods(m, select_methods(std::string("discrete-exact"), 1, loop.rates.tick_s)), 0.0);
+    }
+    const StabilityChart chart = stability_chart(m.stories, loop, chart_tau_max, chart_points);
+    const OutputFiles files = with_plots(stability_chart_outputs(m, chart), stability_chart_plot_scripts(), out_dir);
+    write_or_fail(out_dir, files);
+    std::size_t pngs = 0;
+    for (const auto& f : files) pngs += f.first.ends_with(".png");
+    std::printf("chart: %d x %d points, tau_c and tau_a in [0, %.4g] ms, uncompensated rig-loop tau_cr %.4f ms\n", chart_points,
+                chart_points, chart_tau_max * 1e3, chart.tau_cr_s * 1e3);
+    std::cout << "wrote " << files.size() << " files in " << out_dir << " (stability_chart_poly0..3.csv, " << pngs << " PNG plots)\n";
     return kOk;
   }
   if (*loc) {

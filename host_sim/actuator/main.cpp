@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "actuator_node.hpp"
+#include "actuator_option.hpp"
 #include "excitation.hpp"
 #include "excitation_tick.hpp"
 #include "model_file.hpp"
@@ -69,28 +70,9 @@ std::string numbers_text(double v) {
   return buf;
 }
 
-sim::ActuatorModel parse_dynamics(const std::string& text, sim::ActuatorModel m) {
-  if (text == "none") return m;
-  if (text.rfind("first:", 0) == 0) {
-    const auto v = numbers(text.substr(6), "--dynamics first:T");
-    if (v.size() != 1) throw BadInput("--dynamics first:T takes one number (the time constant in s)");
-    m.dynamics = sim::ActuatorDynamics::first_order;
-    m.time_constant_s = v[0];
-    return m;
-  }
-  if (text.rfind("third:", 0) == 0) {
-    const auto v = numbers(text.substr(6), "--dynamics third:T,FN,ZETA");
-    if (v.size() != 3) throw BadInput("--dynamics third:T,FN,ZETA takes three numbers (valve time constant s, natural frequency Hz, damping ratio)");
-    m.dynamics = sim::ActuatorDynamics::third_order;
-    m.time_constant_s = v[0], m.natural_frequency_hz = v[1], m.damping_ratio = v[2];
-    return m;
-  }
-  throw BadInput("--dynamics must be none, first:T or third:T,FN,ZETA (got '" + text + "')");
-}
-
 int run(int argc, char** argv) {
   CLI::App app{"rths-actuator " + std::string(kVersion) + ": the actuator node with the physical substructure, on CAN"};
-  std::string model_path, iface = "vcan0", excitation, dynamics = "none", ramp, silence, log_path, json_path;
+  std::string model_path, iface = "vcan0", excitation, dynamics, ramp, silence, log_path, json_path;
   double scale_g = 0.0, delay = 0.0, dt = 0.0, lead = 100e-6, noise_m = 0.0, noise_n = 0.0, jitter = 0.0, drop = 0.0,
          corrupt = 0.0, stuck = -1.0, restart = -1.0, force_lsb = 0.0, disp_lsb = 0.0, idle_exit = 1.0, max_run = 3600.0;
   app.add_option("model", model_path, "Model file (TOML): the physical stories are simulated here")->required();
@@ -99,7 +81,7 @@ int run(int argc, char** argv) {
   app.add_option("--scale-g", scale_g, "Scale the record to this peak ground acceleration [g]");
   app.add_option("--delay-s", delay, "Actuator pure delay [s]")->required();
   app.add_option("--dt", dt, "Controller tick [s] (default: the model's dt_s)");
-  app.add_option("--dynamics", dynamics, "none | first:T | third:T,FN,ZETA")->capture_default_str();
+  app.add_option("--dynamics", dynamics, "none | first:T | third:T,FN,ZETA (default: the model's [actuator], else none)");
   int rk4_steps = 4;
   double cfg_stroke = 0.15, cfg_force = 2e4;
   // --substeps: the old spelling, kept as an alias (rths-controller's --substeps is the multi-rate loop).
@@ -158,7 +140,11 @@ int run(int argc, char** argv) {
   if (given("--sample-lead-s") && !(lead >= 0.0 && lead < cfg.dt_s))
     throw BadInput("--sample-lead-s must be in [0, dt) = [0, " + std::to_string(cfg.dt_s) + ") s (got " + std::to_string(lead) + ")");
   cfg.actuator.delay_s = delay;
-  cfg.actuator = parse_dynamics(dynamics, cfg.actuator);
+  static_cast<model::Actuator&>(cfg.actuator) = model.actuator;
+  if (given("--dynamics")) {
+    if (const std::string e = analysis::parse_actuator_option("--dynamics", dynamics, cfg.actuator); !e.empty()) throw BadInput(e);
+    if (model.actuator_given) std::cerr << analysis::override_note("rths-actuator", "--dynamics", dynamics);
+  }
   cfg.actuator.jitter_s = jitter;
   if (!ramp.empty()) {
     const auto v = numbers(ramp, "--ramp");

@@ -32,10 +32,7 @@ Histories run_once(const EmulationRequest& req, double delay_s, double dt, doubl
   o.dt_s = dt;
   o.lambda = req.model.integration.lambda;
   o.actuator.delay_s = delay_s;
-  if (req.actuator_time_constant_s > 0.0) {
-    o.actuator.dynamics = ActuatorDynamics::first_order;
-    o.actuator.time_constant_s = req.actuator_time_constant_s;
-  }
+  static_cast<model::Actuator&>(o.actuator) = req.actuator;
   o.duration_s = duration;
   o.controller = req.controller;
   o.limit = req.limit ? &*req.limit : nullptr;

@@ -16,6 +16,7 @@
 #include <new>
 #include <vector>
 
+#include "actuator_option.hpp"
 #include "compensation_option.hpp"
 #include "emulation.hpp"
 #include "excitation_tick.hpp"
@@ -62,6 +63,7 @@ int run(int argc, char** argv) {
   std::string model_path, excitation, out_dir, mode = "paper", compensation = "none", interlock = "on", limit_path,
                                           scalar = "double", specimen_path;
   double scale_g = 0.0, delay = 0.0, dt = 0.0, tc = 0.0, comp_delay = -1.0, sample_lead = 0.0;
+  std::string actuator_text;
   protocol::Scaling scaling;  // bus mode: rths-controller's and rths-actuator's defaults
   // A stroke that lets an emulated divergence show; the rates of the firmware's envelope.
   const control::CommandEnvelopeConfig envelope_defaults;
@@ -101,7 +103,11 @@ int run(int argc, char** argv) {
   firmware_only.push_back(em->add_option("--energy-ratio-limit", energy_ratio,
                  "The energy indicator's bad window: injected > this x dissipated in the critical band (rig and bus mode)")
       ->capture_default_str());
-  firmware_only.push_back(em->add_option("--actuator-time-constant-s", tc, "First-order actuator dynamics (rig and bus mode; 0: pure delay)"));
+  firmware_only.push_back(em->add_option("--actuator-time-constant-s", tc,
+                                         "First-order actuator dynamics, --actuator first:T (rig and bus mode; 0: pure delay)"));
+  firmware_only.push_back(em->add_option("--actuator", actuator_text,
+                                         "none | first:T | third:T,FN,ZETA: the actuator's dynamics (rig and bus mode; default: the "
+                                         "model's [actuator])"));
   firmware_only.push_back(em->add_option("--stroke-limit-m", stroke, "Stroke limit of the commands and the measured displacement [m] (rig and bus mode)")
       ->capture_default_str());
   firmware_only.push_back(em->add_option("--velocity-limit-mps", velocity, "Command velocity limit [m/s] (rig and bus mode)")->capture_default_str());
@@ -167,7 +173,22 @@ int run(int argc, char** argv) {
   req.controller.envelope.velocity_mps = velocity;
   req.controller.envelope.acceleration_mps2 = acceleration;
   req.controller.force_limit_N = 1e7;
-  req.actuator_time_constant_s = tc;
+  req.actuator = req.model.actuator;
+  if (em->count("--actuator") > 0 && em->count("--actuator-time-constant-s") > 0)
+    throw BadInput("give --actuator or --actuator-time-constant-s, not both");
+  if (em->count("--actuator") > 0) {
+    if (const std::string e = analysis::parse_actuator_option("--actuator", actuator_text, req.actuator); !e.empty()) throw BadInput(e);
+    if (req.model.actuator_given) std::cerr << analysis::override_note("rths-sim", "--actuator", actuator_text);
+  } else if (em->count("--actuator-time-constant-s") > 0) {
+    req.actuator = {};
+    if (tc > 0.0) {
+      req.actuator.dynamics = model::ActuatorDynamics::first_order;
+      req.actuator.time_constant_s = tc;
+    }
+    if (req.model.actuator_given) std::cerr << analysis::override_note("rths-sim", "--actuator-time-constant-s", std::to_string(tc));
+  } else if (!firmware && req.model.actuator_given && req.actuator.dynamics != model::ActuatorDynamics::none) {
+    std::cerr << "rths-sim: paper mode applies the delayed force without actuator dynamics: the model's [actuator] is not used\n";
+  }
   if (const std::string e = analysis::check_rate_options(rates); !e.empty()) throw BadInput(e);
   if (rates.substeps > 1 && !firmware) throw BadInput("--substeps > 1 needs --mode rig or bus");
   analysis::apply_rate_options(rates, req.controller);

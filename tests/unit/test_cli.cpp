@@ -711,3 +711,113 @@ TEST(Cli, LocusOfAnOverdampedModelWritesNoEmptyPlot) {
       CHECK_TEXT(fs::file_size(dir + "/out/" + name) > 0, (name + " is empty\n" + describe(r)).c_str());
   if (gnuplot_installed()) CHECK_TEXT(r.err.find("not written") != std::string::npos || r.err.empty(), describe(r).c_str());
 }
+
+// The rig-loop method's CLI contract (issue 17): --compensation adds one results[] entry, method
+// "rig-loop", with the compensation, the actuator, the stable intervals of the actual actuator
+// delay and each edge's frequency and direction. Uncompensated, with a pure delay, its first
+// interval ends within 0.3 ms of discrete-exact at the same dt.
+TEST(Cli, CriticalDelayRigLoopContract) {
+  const std::string dt = "0.00048828125";
+  const Run none = tool({"critical-delay", kPaper, "--dt", dt, "--compensation", "none", "--json"});
+  CHECK_EXIT(0, none);
+  const json doc = parse_json(none.out);
+  const json& results = doc.at("results");
+  LONGS_EQUAL(5, results.size());
+  const json& rig = results[4];
+  STRCMP_EQUAL("rig-loop", rig.at("method").get<std::string>().c_str());
+  STRCMP_EQUAL("none", rig.at("compensation").get<std::string>().c_str());
+  CHECK(rig.at("compensated_delay_s").is_null());
+  STRCMP_EQUAL("none", rig.at("actuator").at("dynamics").get<std::string>().c_str());
+  const json& iv = rig.at("stable_delay_intervals_s");
+  LONGS_EQUAL(1, iv.size());
+  DOUBLES_EQUAL(0.0, iv[0][0].get<double>(), 0.0);
+  const double exact = results[3].at("tau_cr_s").get<double>();
+  DOUBLES_EQUAL(exact, iv[0][1].get<double>(), 0.3e-3);
+  DOUBLES_EQUAL(iv[0][1].get<double>(), rig.at("tau_cr_s").get<double>(), 0.0);
+  const json& edge = rig.at("edges").at(0);
+  STRCMP_EQUAL("destabilising", edge.at("direction").get<std::string>().c_str());
+  DOUBLES_EQUAL(50.84, edge.at("omega_rad_s").get<double>(), 0.01);
+
+  const Run poly = tool({"critical-delay", kPaper, "--dt", dt, "--compensation", "poly:1", "--compensated-delay-s", "0.008",
+                         "--actuator", "first:0.001", "--json"});
+  CHECK_EXIT(0, poly);
+  const json p = parse_json(poly.out).at("results").at(4);
+  STRCMP_EQUAL("poly:1", p.at("compensation").get<std::string>().c_str());
+  DOUBLES_EQUAL(0.008, p.at("compensated_delay_s").get<double>(), 0.0);
+  STRCMP_EQUAL("first-order", p.at("actuator").at("dynamics").get<std::string>().c_str());
+  DOUBLES_EQUAL(0.001, p.at("actuator").at("time_constant_s").get<double>(), 0.0);
+  CHECK(p.at("tau_cr_s").is_null());  // over-compensated: unstable at small delays
+  const json& pe = p.at("edges");
+  LONGS_EQUAL(2, pe.size());
+  STRCMP_EQUAL("stabilising", pe[0].at("direction").get<std::string>().c_str());
+  DOUBLES_EQUAL(pe[0].at("tau_s").get<double>(), p.at("stable_delay_intervals_s")[0][0].get<double>(), 0.0);
+
+  const Run table = tool({"critical-delay", kPaper, "--dt", dt, "--compensation", "adaptive"});
+  CHECK_EXIT(0, table);
+  STRCMP_CONTAINS("rig-loop", table.out.c_str());
+  STRCMP_CONTAINS("stable actuator delays [ms]: [0.0000, ", table.out.c_str());
+
+  // Refused by name: a delay poly:N needs or that is not used; a bad actuator; a bad search limit.
+  const std::vector<std::pair<std::vector<std::string>, const char*>> bad = {
+      {{"--compensation", "poly:2"}, "--compensation poly:2 needs --compensated-delay-s"},
+      {{"--compensation", "adaptive", "--compensated-delay-s", "0.01"}, "--compensated-delay-s is not used with --compensation adaptive"},
+      {{"--compensation", "poly:4"}, "--compensation must be none, poly:0..poly:3 or adaptive"},
+      {{"--actuator", "first:-1"}, "--actuator T must be in (0, 1] s (got -1)"},
+      {{"--actuator", "third:0.001,20"}, "--actuator third:T,FN,ZETA takes three numbers"},
+      {{"--compensation", "none", "--tau-max-s", "0"}, "--tau-max-s must be in (0, 0.5] s (got 0)"},
+      {{"--compensation", "none", "--method", "discrete-exact"}, "--method and the rig-loop method exclude each other"},
+  };
+  for (const auto& [extra, message] : bad) {
+    std::vector<std::string> args = {"critical-delay", kPaper};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Run r = tool(args);
+    CHECK_EXIT(2, r);
+    STRCMP_CONTAINS(message, r.err.c_str());
+  }
+}
+
+// The model file's [actuator] is the rig-loop method's actuator; --actuator overrides it and says so.
+TEST(Cli, TheModelsActuatorTableIsAnalysedAndAnOptionOverridesIt) {
+  rths::test::TempDir models;
+  const std::string text = read_file(kPaper) + "\n[actuator]\ndynamics = \"first-order\"\ntime_constant_s = 0.005\n";
+  const std::string model = models.write("servo.toml", text);
+  const Run r = tool({"critical-delay", model, "--dt", "0.00048828125", "--json"});
+  CHECK_EXIT(0, r);
+  const json doc = parse_json(r.out);
+  STRCMP_EQUAL("first-order", doc.at("model").at("actuator").at("dynamics").get<std::string>().c_str());
+  const json& rig = doc.at("results").at(4);
+  DOUBLES_EQUAL(0.005, rig.at("actuator").at("time_constant_s").get<double>(), 0.0);
+  const double lagged = rig.at("tau_cr_s").get<double>();
+  CHECK_TRUE(lagged < 0.003);  // a 5 ms lag costs the paper model most of its 6.2 ms
+  const Run over = tool({"critical-delay", model, "--dt", "0.00048828125", "--actuator", "none", "--json"});
+  CHECK_EXIT(0, over);
+  STRCMP_CONTAINS("rths-analyze: --actuator none overrides the model file's [actuator] table", over.err.c_str());
+  CHECK_TRUE(parse_json(over.out).at("results").at(4).at("tau_cr_s").get<double>() > 0.006);
+}
+
+// The stability chart: one CSV and one PNG per polynomial order; at tau_c = 0 every order is the
+// uncompensated loop (the extrapolation weights are 1, 0, ...), stable exactly below its tau_cr.
+TEST(Cli, ChartWritesOneGridPerOrderAgreeingWithTheStableIntervals) {
+  const std::string out = dir + "/chart";
+  const Run r = tool({"chart", kPaper, "--dt", "0.00048828125", "--points", "12", "--tau-max-s", "0.012", "--out", out});
+  CHECK_EXIT(0, r);
+  STRCMP_CONTAINS("uncompensated rig-loop tau_cr 6.2350 ms", r.out.c_str());
+  for (int order = 0; order <= 3; ++order) {
+    const std::string stem = out + "/stability_chart_poly" + std::to_string(order);
+    std::istringstream csv(read_file(stem + ".csv"));
+    std::string line;
+    std::getline(csv, line);
+    STRCMP_EQUAL("tau_c_s,tau_a_s,rho,stable", line.c_str());
+    int rows = 0;
+    while (std::getline(csv, line)) {
+      double tc = 0, ta = 0, rho = 0;
+      int stable = -1;
+      CHECK_EQUAL(4, std::sscanf(line.c_str(), "%lf,%lf,%lf,%d", &tc, &ta, &rho, &stable));
+      CHECK_EQUAL(rho < 1.0 ? 1 : 0, stable);
+      if (tc == 0.0) CHECK_EQUAL_TEXT(ta < 6.2350e-3 ? 1 : 0, stable, line.c_str());
+      ++rows;
+    }
+    LONGS_EQUAL(144, rows);
+    if (gnuplot_installed()) CHECK_TRUE(fs::file_size(stem + ".png") > 1000);
+  }
+}

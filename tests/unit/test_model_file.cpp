@@ -401,3 +401,37 @@ TEST(ModelFile, CommentsMayHoldAnyUtf8Text) {
                                    "ok.toml");
   LONGS_EQUAL(2, m.stories.size());
 }
+
+// [actuator]: the transfer system's dynamics (rths/model/actuator.hpp), read with the values its
+// dynamics uses and no others.
+TEST(ModelFile, ActuatorTableGivesTheTransferSystemsDynamics) {
+  const auto none = parse_model(two_dof_with(), "ok.toml");
+  CHECK_FALSE(none.actuator_given);
+  CHECK_TRUE(none.actuator.dynamics == rths::model::ActuatorDynamics::none);
+  const auto third = parse_model(two_dof_with({{16, "[actuator]"}, {17, "dynamics = \"third-order\""},
+                                              {18, "time_constant_s = 0.002"}, {19, "natural_frequency_hz = 40"},
+                                              {20, "damping_ratio = 0.6"}}),
+                                 "ok.toml");
+  CHECK_TRUE(third.actuator_given);
+  CHECK_TRUE(third.actuator.dynamics == rths::model::ActuatorDynamics::third_order);
+  DOUBLES_EQUAL(0.002, third.actuator.time_constant_s, 0.0);
+  DOUBLES_EQUAL(40.0, third.actuator.natural_frequency_hz, 0.0);
+  DOUBLES_EQUAL(0.6, third.actuator.damping_ratio, 0.0);
+  STRCMP_EQUAL("third-order", model_to_json(third).at("actuator").at("dynamics").get<std::string>().c_str());
+}
+
+TEST(ModelFile, ActuatorTableErrorsNameTheKey) {
+  CHECK_MODEL_ERROR(two_dof_with({{16, "[actuator]"}, {17, "dynamics = \"second-order\""}}), "bad.toml:17:",
+                    "actuator.dynamics must be \"none\", \"first-order\" or \"third-order\" (got \"second-order\")");
+  CHECK_MODEL_ERROR(two_dof_with({{16, "[actuator]"}, {17, "dynamics = \"first-order\""}}), "bad.toml:16:",
+                    "missing required key actuator.time_constant_s");
+  CHECK_MODEL_ERROR(two_dof_with({{16, "[actuator]"}, {17, "dynamics = \"none\""}, {18, "time_constant_s = 0.01"}}),
+                    "bad.toml:18:", "actuator.time_constant_s is not used by dynamics = \"none\"");
+  CHECK_MODEL_ERROR(two_dof_with({{16, "[actuator]"}, {17, "dynamics = \"first-order\""}, {18, "time_constant_s = 0.01"},
+                                  {19, "natural_frequency_hz = 30"}}),
+                    "bad.toml:19:", "actuator.natural_frequency_hz is not used by dynamics = \"first-order\"");
+  CHECK_MODEL_ERROR(two_dof_with({{16, "[actuator]"}, {17, "dynamics = \"first-order\""}, {18, "time_constant_s = 5"}}),
+                    "bad.toml:18:", "actuator.time_constant_s must be in (0, 1] s (got 5)");
+  CHECK_MODEL_ERROR(two_dof_with({{16, "[actuator]"}, {17, "dynamics = \"none\""}, {18, "gain = 1"}}), "bad.toml:18:",
+                    "gain");
+}
