@@ -294,10 +294,12 @@ TEST(Cli, HelpForTheAppAndEverySubcommand) {
   {
     const Run r = tool({"--help"});
     CHECK_EXIT(0, r);
-    for (const char* s : {"critical-delay", "limit", "locus", "sweep", "design", "--version"}) STRCMP_CONTAINS(s, r.out.c_str());
+    for (const char* s : {"critical-delay", "limit", "locus", "sweep", "design", "chart", "--version"}) STRCMP_CONTAINS(s, r.out.c_str());
   }
   const std::map<std::string, std::vector<std::string>> options = {
-      {"critical-delay", {"model", "--dt", "--method", "--pade-order", "--json"}},
+      {"critical-delay", {"model", "--dt", "--method", "--pade-order", "--json", "--compensation", "--compensated-delay-s",
+                          "--actuator", "--tau-max-s"}},
+      {"chart", {"model", "--out", "--dt", "--actuator", "--tau-max-s", "--points"}},
       {"limit", {"model", "--margin-s", "--out", "--header", "--dt", "--pade-order"}},
       {"locus", {"model", "--out", "--dt", "--pade-order", "--tau-max-s", "--steps"}},
       {"sweep", {"--out", "--ratio", "--zeta", "--dt", "--omega-min", "--omega-max", "--points", "--mass-ratio",
