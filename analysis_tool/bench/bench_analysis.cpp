@@ -12,7 +12,9 @@
 
 #include "frame_matrices.hpp"
 #include "generated_models.hpp"
+#include "lifted_loop.hpp"
 #include "methods.hpp"
+#include "stable_delays.hpp"
 #include "sweep.hpp"
 
 using namespace rths::analysis;
@@ -82,6 +84,42 @@ int main(int argc, char** argv) {
     const Timing t1 = time_ms(rr, [&] { r = critical_delay(f, d, 4.0); });
     std::printf("  %7d %12.4f %14.2f (%6.2f) %14.2f (%6.2f)  mode %d\n", n, r.tau_cr_s * 1e3, t0.median_ms, t0.min_ms,
                 t1.median_ms, t1.min_ms, r.critical_mode);
+  }
+
+  // 4. The rig-loop method (issue 17): the stable actuator delays of the paper model at 1/2048 s,
+  // as critical-delay searches them (to tau_c + 3 x discrete-exact tau_cr = 18.66 ms uncompensated),
+  // and further; and one order's (tau_c, tau_a) chart.
+  {
+    TwoDofSplit p;
+    p.dt_s = 1.0 / 2048;
+    const FrameModel m = make_two_dof(p);
+    RigLoop none;
+    none.rates.tick_s = p.dt_s;
+    RigLoop poly1 = none;
+    poly1.compensation = {rths::control::CompensationMode::polynomial, 1, 0.008};
+    std::printf("rig loop, paper 2-DOF at dt = 1/2048 s (stable actuator delays):\n");
+    struct Case {
+      const char* what;
+      const RigLoop& loop;
+      double tau_max;
+    };
+    for (const Case& c : {Case{"no compensation, to 18.66 ms", none, 0.01866}, Case{"no compensation, to 10 ms", none, 0.010},
+                          Case{"no compensation, to 50 ms", none, 0.050}, Case{"poly:1 at 8 ms, to 26.66 ms", poly1, 0.02666}}) {
+      StableDelaySet set;
+      const Timing t = time_ms(c.tau_max > 0.03 ? 1 : std::max(3, reps / 3), [&] { set = rig_loop_stable_delays(m.stories, c.loop, c.tau_max); });
+      std::printf("  %-30s %9.1f (%9.1f) ms  %d maps, %zu interval(s)\n", c.what, t.median_ms, t.min_ms, set.evaluations,
+                  set.intervals.size());
+    }
+    const int points = quick ? 30 : 100;
+    const Timing chart = time_ms(1, [&] {
+      for (int ic = 0; ic < points; ++ic)
+        for (int ia = 0; ia < points; ++ia) {
+          RigLoop l = poly1;
+          l.compensation.compensated_delay_s = 0.01866 * ic / (points - 1);
+          sink = sink + LiftedLoop(m.stories, l, 0.01866 * ia / (points - 1)).spectral_radius();
+        }
+    });
+    std::printf("  poly:1 chart, %d x %d points to 18.66 ms: %.1f ms\n", points, points, chart.median_ms);
   }
   return sink > 0.0 ? 0 : 1;
 }

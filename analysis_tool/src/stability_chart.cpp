@@ -39,19 +39,36 @@ StabilityChart stability_chart(const std::vector<model::Story>& stories, const R
   return c;
 }
 
+namespace {
+// "stability_chart_polyN.EXT", formatted: g++ 12 -O3 misreads the string concatenation as an
+// out-of-bounds copy (-Warray-bounds), as in value_range's describe().
+std::string chart_file(int order, const char* ext) {
+  char name[64];
+  std::snprintf(name, sizeof name, "stability_chart_poly%d.%s", order, ext);
+  return name;
+}
+}  // namespace
+
 std::vector<std::string> stability_chart_plot_scripts() {
   std::vector<std::string> s;
-  for (int order = 0; order <= control::kMaxExtrapolationOrder; ++order)
-    s.push_back("stability_chart_poly" + std::to_string(order) + ".gp");
+  for (int order = 0; order <= control::kMaxExtrapolationOrder; ++order) s.push_back(chart_file(order, "gp"));
   return s;
 }
+
+namespace {
+std::string title(const FrameModel& model, const StabilityChart& chart, int order) {
+  char t[256];
+  std::snprintf(t, sizeof t, "%s: rig loop with poly:%d compensation, dt %.6g s, actuator %s", model.name.c_str(), order,
+                chart.loop.rates.tick_s, model::to_string(chart.loop.actuator.dynamics));
+  return t;
+}
+}  // namespace
 
 OutputFiles stability_chart_outputs(const FrameModel& model, const StabilityChart& chart) {
   OutputFiles files;
   const std::size_t n = chart.tau_s.size();
   const double top_ms = chart.tau_s.back() * 1e3;
   for (int order = 0; order <= control::kMaxExtrapolationOrder; ++order) {
-    const std::string stem = "stability_chart_poly" + std::to_string(order);
     std::ostringstream csv;
     csv << "tau_c_s,tau_a_s,rho,stable\n";
     char line[128];
@@ -62,25 +79,22 @@ OutputFiles stability_chart_outputs(const FrameModel& model, const StabilityChar
         std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%d\n", chart.tau_s[ic], chart.tau_s[ia], r, r < 1.0 ? 1 : 0);
         csv << line;
       }
-    files.emplace_back(stem + ".csv", csv.str());
+    files.emplace_back(chart_file(order, "csv"), csv.str());
     std::ostringstream g;
     g << "# Stability chart of the rig loop, poly:" << order << " compensation (rths-analyze chart).\n"
-      << "set terminal pngcairo noenhanced size 900,850 font ',11'\nset output '" << stem << ".png'\n"
+      << "set terminal pngcairo noenhanced size 900,850 font ',11'\nset output '" << chart_file(order, "png") << "'\n"
       << "set datafile separator ','\n"
-      << "set title " << gp_quote(model.name + ": rig loop with poly:" + std::to_string(order) + " compensation, dt " +
-                                  std::to_string(chart.loop.rates.tick_s) + " s, actuator " +
-                                  model::to_string(chart.loop.actuator.dynamics))
-      << "\n"
+      << "set title " << gp_quote(title(model, chart, order)) << "\n"
       << "set xlabel 'compensated delay tau_c [ms]'\nset ylabel 'actuator delay tau_a [ms]'\n"
       << "set xrange [0:" << top_ms << "]\nset yrange [0:" << top_ms << "]\nset size square\n"
       << "set palette defined (0 '#d7301f', 1 '#2c7fb8')\nset cbrange [0:1]\nunset colorbox\n"
       << "set key top left opaque box\n";
     if (chart.tau_cr_s > 0.0) g << "tau_cr = " << chart.tau_cr_s * 1e3 << "\n";
-    g << "plot '" << stem << ".csv' skip 1 using ($1*1e3):($2*1e3):4 with image notitle, \\\n"
+    g << "plot '" << chart_file(order, "csv") << "' skip 1 using ($1*1e3):($2*1e3):4 with image notitle, \\\n"
       << "     x with lines lw 2 lc rgb 'black' title 'tau_a = tau_c (exact compensation)'";
     if (chart.tau_cr_s > 0.0) g << ", \\\n     tau_cr with lines lw 2 dt 2 lc rgb 'black' title sprintf('tau_a = tau_cr = %.2f ms (no compensation)', tau_cr)";
     g << ", \\\n     NaN with boxes fs solid lc rgb '#2c7fb8' title 'stable', NaN with boxes fs solid lc rgb '#d7301f' title 'unstable'\n";
-    files.emplace_back(stem + ".gp", g.str());
+    files.emplace_back(chart_file(order, "gp"), g.str());
   }
   return files;
 }
