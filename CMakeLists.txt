@@ -84,8 +84,8 @@ if(RTHS_FUZZ)
   rths_fuzz_instrument(rths_firmware src/limit_artifact.cpp src/model_hash.cpp src/sha256.cpp
     src/protocol/crc.cpp src/protocol/layout.cpp src/protocol/messages.cpp src/protocol/scaling.cpp)
   rths_fuzz_instrument(rths_hal_candump src/candump_format.cpp)
-  rths_fuzz_instrument(rths_analysis src/model_file.cpp src/toml_characters.cpp src/limit_file.cpp)
-  rths_fuzz_instrument(rths_sim src/excitation.cpp src/candump_log.cpp src/frame_decoder.cpp)
+  rths_fuzz_instrument(rths_formats src/model_file.cpp src/toml_characters.cpp src/limit_file.cpp)
+  rths_fuzz_instrument(rths_rig src/excitation.cpp src/candump_log.cpp src/frame_decoder.cpp)
   add_subdirectory(tests/fuzz)
 endif()
 

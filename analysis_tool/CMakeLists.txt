@@ -1,11 +1,25 @@
 # rths-analyze: critical time delay of a partitioned shear frame, loci, sweeps, limit artifact.
+# rths_formats: the project's files as every program reads and writes them: the model file
+# (model_file), the limit artifact's JSON (limit_file), bounded input (input_file), the value
+# ranges, the TOML character check and output sets (output_dir). The rig programs
+# (rths-controller, rths-actuator, rths-log) link these and not the analysis.
+set(RTHS_FORMATS_SOURCES model_file.cpp limit_file.cpp input_file.cpp value_range.cpp toml_characters.cpp output_dir.cpp)
+list(TRANSFORM RTHS_FORMATS_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)
+add_library(rths_formats STATIC ${RTHS_FORMATS_SOURCES})
+target_include_directories(rths_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rths_formats
+  PUBLIC rths_firmware nlohmann_json::nlohmann_json rths_tomlplusplus
+  PRIVATE rths_warnings)
+rths_precompile_headers(rths_formats <nlohmann/json.hpp>)
+
+# rths_analysis: the methods, every other src/*.cpp but main.cpp.
 file(GLOB RTHS_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(REMOVE_ITEM RTHS_ANALYSIS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+list(REMOVE_ITEM RTHS_ANALYSIS_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp ${RTHS_FORMATS_SOURCES})
 
 add_library(rths_analysis STATIC ${RTHS_ANALYSIS_SOURCES})
 target_include_directories(rths_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rths_analysis
-  PUBLIC rths_firmware Eigen3::Eigen nlohmann_json::nlohmann_json rths_tomlplusplus
+  PUBLIC rths_formats rths_firmware Eigen3::Eigen nlohmann_json::nlohmann_json rths_tomlplusplus
   PRIVATE rths_warnings)
 rths_precompile_headers(rths_analysis <Eigen/Dense> <nlohmann/json.hpp>)
 

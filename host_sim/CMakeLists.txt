@@ -1,13 +1,22 @@
-# rths_sim: host-side simulation library (ground excitation, offline emulation). Every
-# src/*.cpp except the future rths-sim entry point src/main.cpp goes into the library.
+# rths_rig: what the rig programs share with the emulation: the actuator node with its specimen and
+# servo, the ground motion, candump logs and frame decoding. It links the file formats
+# (rths_formats), not the analysis.
+set(RTHS_RIG_SOURCES actuator_node.cpp specimen.cpp servo_actuator.cpp excitation.cpp excitation_tick.cpp candump_log.cpp
+  frame_decoder.cpp)
+list(TRANSFORM RTHS_RIG_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/)
+add_library(rths_rig STATIC ${RTHS_RIG_SOURCES})
+target_include_directories(rths_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rths_rig PUBLIC rths_formats rths_firmware rths_hal_candump Eigen3::Eigen PRIVATE rths_warnings)
+rths_precompile_headers(rths_rig <Eigen/Dense> <nlohmann/json.hpp>)
+
+# rths_sim: the offline emulation of whole tests (paper, rig and bus mode), every other src/*.cpp
+# except the rths-sim entry point src/main.cpp.
 file(GLOB RTHS_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
-  list(REMOVE_ITEM RTHS_SIM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
-endif()
+list(REMOVE_ITEM RTHS_SIM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp ${RTHS_RIG_SOURCES})
 
 add_library(rths_sim STATIC ${RTHS_SIM_SOURCES})
 target_include_directories(rths_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rths_sim PUBLIC rths_analysis rths_firmware rths_hal_candump PRIVATE rths_warnings)
+target_link_libraries(rths_sim PUBLIC rths_rig rths_analysis rths_firmware rths_hal_candump PRIVATE rths_warnings)
 rths_precompile_headers(rths_sim <Eigen/Dense> <nlohmann/json.hpp>)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
@@ -17,13 +26,14 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 endif()
 
 # The two programs of a rig on Linux: the controller firmware over SocketCAN, and the actuator node
-# that carries the physical substructure (the HIL tests run both over vcan).
+# that carries the physical substructure (the HIL tests run both over vcan); and the log tool.
+# They link rths_rig (the formats, the firmware, the rig's simulated parts), not the analysis.
 if(TARGET rths_hal_linux)
   add_executable(rths-controller controller/main.cpp)
-  target_link_libraries(rths-controller PRIVATE rths_sim rths_hal_linux CLI11::CLI11 rths_warnings)
+  target_link_libraries(rths-controller PRIVATE rths_rig rths_hal_linux CLI11::CLI11 rths_warnings)
   add_executable(rths-actuator actuator/main.cpp)
-  target_link_libraries(rths-actuator PRIVATE rths_sim rths_hal_linux CLI11::CLI11 rths_warnings)
+  target_link_libraries(rths-actuator PRIVATE rths_rig rths_hal_linux CLI11::CLI11 rths_warnings)
   add_executable(rths-log log/main.cpp)
-  target_link_libraries(rths-log PRIVATE rths_sim rths_hal_linux CLI11::CLI11 rths_warnings)
+  target_link_libraries(rths-log PRIVATE rths_rig rths_hal_linux CLI11::CLI11 rths_warnings)
   install(TARGETS rths-controller rths-actuator rths-log RUNTIME DESTINATION bin)
 endif()
