@@ -27,10 +27,14 @@
 // CppUTest last: its leak-detecting operator new macro must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
 
+#include "check_rejects.hpp"
+
 using namespace rths;
 using analysis::MultiRateLoop;
 
 namespace {
+
+using rths::test::check_rejects;
 
 using test::ar_poles;
 using test::identified_log_rho;
@@ -116,17 +120,6 @@ std::vector<cd> dominant_eigenvalues(const Eigen::MatrixXd& phi, int count) {
   std::sort(v.begin(), v.end(), [](cd a, cd b) { return std::abs(a) > std::abs(b); });
   v.resize(static_cast<std::size_t>(count));
   return v;
-}
-
-template <typename F>
-void check_rejects(F f, const char* field) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    CHECK_TEXT(std::string(e.what()).find(field) != std::string::npos, e.what());
-    return;
-  }
-  FAIL(field);
 }
 
 }  // namespace

@@ -23,6 +23,8 @@
 // CppUTest last: its leak-detecting operator new macro must not reach the standard headers.
 #include <CppUTest/TestHarness.h>
 
+#include "check_rejects.hpp"
+
 using namespace rths;
 using analysis::LoopCompensation;
 using analysis::RigLoop;
@@ -30,6 +32,8 @@ using analysis::StableDelaySet;
 using control::CompensationMode;
 
 namespace {
+
+using rths::test::check_rejects;
 
 constexpr double kTick = 1.0 / 2048;
 
@@ -112,17 +116,6 @@ double distance_to_an_edge(const StableDelaySet& set, double tau) {
   double d = std::numeric_limits<double>::infinity();
   for (const analysis::DelayEdge& e : set.edges) d = std::min(d, std::abs(e.tau_s - tau));
   return d;
-}
-
-template <typename F>
-void check_rejects(F f, const char* field) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    CHECK_TEXT(std::string(e.what()).find(field) != std::string::npos, e.what());
-    return;
-  }
-  FAIL(field);
 }
 
 }  // namespace
