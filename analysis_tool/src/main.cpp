@@ -337,6 +337,29 @@ int run(int argc, char** argv) {
   if (*lim) {
     const FrameModel m = load_model_file(model_path);
     if (!std::isfinite(margin)) throw BadInput("--margin-s must be finite");
+    // The artifact (format 2) certifies the uncompensated loop behind a pure delay, and the
+    // firmware compares the measured delay against it. An actuator with dynamics tolerates less
+    // pure delay (docs/theory.md section 9.4): such a limit would not protect the loop, so none is
+    // written until the artifact carries the actuator (issue 17, format 3).
+    if (m.actuator.dynamics != rths::model::ActuatorDynamics::none) {
+      RigLoop loop;
+      loop.rates = multi_rate_loop(m, effective_dt(m, dt), rates);
+      loop.actuator = m.actuator;
+      const auto exact = run_methods(m, select_methods(std::string("discrete-exact"), 1, loop.rates.tick_s));
+      const StableDelaySet set = rig_loop_stable_delays(m.stories, loop, default_rig_tau_max(exact, 0.0));
+      char tolerated[64] = "no delay at all";
+      if (set.tau_cr_s() > 0.0) std::snprintf(tolerated, sizeof tolerated, "%.4f ms", set.tau_cr_s() * 1e3);
+      char why[800];
+      std::snprintf(why, sizeof why,
+                    "%s: [actuator] has %s dynamics, which the limit artifact (format 2) cannot carry: its tau_cr is "
+                    "for a pure delay (discrete-exact %.4f ms), but with this actuator the loop tolerates %s of pure "
+                    "delay (the rig-loop method of critical-delay). No limit is written: the artifact that carries "
+                    "the actuator is not built yet. A pure-delay limit comes from a copy of the model without "
+                    "[actuator], and it does not cover this servo",
+                    m.source.c_str(), rths::model::to_string(m.actuator.dynamics),
+                    exact.front().found ? exact.front().tau_cr_s * 1e3 : 0.0, tolerated);
+      throw BadInput(why);
+    }
     LimitBuild b;
     try {
       if (const std::string e = check_rate_options(rates); !e.empty()) throw BadInput(e);

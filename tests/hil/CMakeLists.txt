@@ -45,13 +45,14 @@ add_test(NAME hil.log_tools
 set_tests_properties(hil.log_tools PROPERTIES LABELS hil TIMEOUT 600 FIXTURES_REQUIRED hil_vm)
 
 # A virtual Table 5: the HIL instability delay of the experiment frame for three numerical masses,
-# bisected (7 VM boots), beside rths-analyze's discrete tau_cr (docs/validation.md).
+# bisected (7 VM boots), beside rths-analyze's discrete tau_cr (docs/validation.md); and (issue 17)
+# mN = 25 kg behind a first-order 5 ms servo, beside the rig-loop method's tau_cr.
 add_test(NAME hil.table5
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/table5_hil.py" --bin "${CMAKE_BINARY_DIR}" --steps 7
-          --work "${CMAKE_CURRENT_BINARY_DIR}/table5")
+          --servo-mass 25 --servo-time-constant-s 0.005 --work "${CMAKE_CURRENT_BINARY_DIR}/table5")
 # COST (seconds in a clean-clone gate, rounded up): ctest -j2 starts the longest tests first, and
 # a clean clone has no timing history of its own (Testing/Temporary/CTestCostData.txt).
-set_tests_properties(hil.table5 PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm COST 450)
+set_tests_properties(hil.table5 PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm COST 600)
 
 # run-in-vm.sh --mode native|auto, tested on a kernel that has vcan: inside the VM.
 add_test(NAME hil.native_mode

@@ -7,7 +7,11 @@ stroke limit on) goes unstable, and set it beside rths-analyze's discrete tau_cr
 Each bisection step boots the VM once and runs every mass in it. A run is unstable when the
 stroke limit trips or the envelope of x1 grows (log-peak slope over the free vibration after a
 ground pulse > 0).
-Usage: table5_hil.py --bin BUILD --work DIR [--masses 15,25,35] [--steps 6]
+With --servo-mass M (issue 17) one more case runs in each boot: the frame at mN = M behind a
+first-order servo of --servo-time-constant-s, written into the model's [actuator] table, so that
+rths-actuator emulates it and rths-analyze's rig-loop method analyses it; its delay is set beside
+the rig-loop tau_cr.
+Usage: table5_hil.py --bin BUILD --work DIR [--masses 15,25,35] [--steps 6] [--servo-mass M --servo-time-constant-s T]
 Writes DIR/table5.json and prints the table; exit 1 when a HIL delay is off tau_cr by more than
 --tolerance-ms (default 0.5 ms; the rig adds its 0.1 ms sample lead and the bus to the delay)."""
 import argparse
@@ -23,12 +27,16 @@ from hil_common import DT, ROOT, SCALE, load_json, rig_pair, rths_analyze, run_v
 DURATION = 6.0
 
 
-def model_file(work, mass):
+def model_file(work, mass, servo_s=0.0):
     src = open(os.path.join(ROOT, "examples", "experiment_frame.toml")).read()
     text = src.replace("mass_kg = 5.28                # mN", f"mass_kg = {mass}                # mN", 1)
     if text == src:
         sys.exit("table5_hil.py: examples/experiment_frame.toml has no 'mass_kg = 5.28 # mN' line")
-    path = os.path.join(work, f"frame_mN{mass:g}.toml")
+    name = f"frame_mN{mass:g}.toml"
+    if servo_s > 0.0:
+        text += f'\n[actuator]\ndynamics = "first-order"\ntime_constant_s = {servo_s!r}\n'
+        name = f"frame_mN{mass:g}_servo.toml"
+    path = os.path.join(work, name)
     open(path, "w").write(text)
     return path
 
@@ -37,6 +45,15 @@ def tau_cr(bin_dir, model):
     out = rths_analyze(bin_dir, "critical-delay", model, "--method", "discrete-exact", "--dt", repr(DT), "--json")
     r = json.loads(out)["results"][0]
     return r["tau_cr_s"] if "tau_cr_s" in r else r["first_crossings"][0]["tau_s"]
+
+
+def rig_loop_tau_cr(bin_dir, model):
+    """The rig-loop method's tau_cr (its first stable interval's upper edge): the model has [actuator]."""
+    out = rths_analyze(bin_dir, "critical-delay", model, "--dt", repr(DT), "--json")
+    r = json.loads(out)["results"][4]
+    if r["method"] != "rig-loop" or r["tau_cr_s"] is None:
+        sys.exit(f"table5_hil.py: no rig-loop tau_cr for {model}")
+    return r["tau_cr_s"]
 
 
 def pulse_csv(work):
@@ -96,6 +113,8 @@ def main():
     ap.add_argument("--masses", default="15,25,35")
     ap.add_argument("--steps", type=int, default=6)
     ap.add_argument("--tolerance-ms", type=float, default=0.5)
+    ap.add_argument("--servo-mass", type=float, default=0.0)
+    ap.add_argument("--servo-time-constant-s", type=float, default=0.005)
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
     pulse_csv(a.work)
@@ -105,6 +124,11 @@ def main():
         model = model_file(a.work, m)
         tc = tau_cr(a.bin, model)
         cases[f"mN{m:g}"] = {"mass_kg": m, "model": model, "tau_cr_s": tc, "lo": 0.7 * tc, "hi": 1.3 * tc, "runs": []}
+    if a.servo_mass > 0.0:
+        model = model_file(a.work, a.servo_mass, a.servo_time_constant_s)
+        tc = rig_loop_tau_cr(a.bin, model)
+        cases[f"mN{a.servo_mass:g}_servo"] = {"mass_kg": a.servo_mass, "servo_time_constant_s": a.servo_time_constant_s,
+                                             "model": model, "tau_cr_s": tc, "lo": 0.7 * tc, "hi": 1.3 * tc, "runs": []}
     for step in range(a.steps):
         todo = [(tag, c["model"], 0.5 * (c["lo"] + c["hi"])) for tag, c in cases.items()]
         for tag, (unstable, info) in run_step(a.bin, a.work, step, todo).items():
@@ -117,14 +141,15 @@ def main():
             print(f"step {step}: {tag} delay {1e3 * info['delay_s']:.3f} ms -> {'unstable' if unstable else 'stable'} "
                   f"(growth {info['growth_rate_per_s']}, {info['state']} {info['trip_reason']})", flush=True)
     failures = 0
-    print("| mN [kg] | discrete tau_cr [ms] | HIL instability delay [ms] | difference [ms] |")
+    print("| mN [kg] | tau_cr [ms] (discrete-exact; rig-loop with a servo) | HIL instability delay [ms] | difference [ms] |")
     print("|---|---|---|---|")
     for tag, c in cases.items():
         hil = 0.5 * (c["lo"] + c["hi"])
         c["hil_instability_delay_s"] = hil
         c["bracket_s"] = [c["lo"], c["hi"]]
         diff = 1e3 * (hil - c["tau_cr_s"])
-        print(f"| {c['mass_kg']:g} | {1e3 * c['tau_cr_s']:.3f} | {1e3 * hil:.3f} (between {1e3 * c['lo']:.3f} and "
+        servo = f", servo T = {1e3 * c['servo_time_constant_s']:g} ms" if "servo_time_constant_s" in c else ""
+        print(f"| {c['mass_kg']:g}{servo} | {1e3 * c['tau_cr_s']:.3f} | {1e3 * hil:.3f} (between {1e3 * c['lo']:.3f} and "
               f"{1e3 * c['hi']:.3f}) | {diff:+.3f} |")
         if abs(diff) > a.tolerance_ms:
             failures += 1

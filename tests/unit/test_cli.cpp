@@ -823,3 +823,19 @@ TEST(Cli, ChartWritesOneGridPerOrderAgreeingWithTheStableIntervals) {
     if (gnuplot_installed()) CHECK_TRUE(fs::file_size(stem + ".png") > 1000);
   }
 }
+
+// limit on a model whose [actuator] has dynamics: the artifact (format 2) certifies a pure delay,
+// and a servo lag lowers the delay the loop tolerates, so no limit is written (exit 2, the rig-loop
+// figure named).
+TEST(Cli, LimitRefusesAModelWithActuatorDynamics) {
+  rths::test::TempDir models;
+  const std::string model = models.write(
+      "servo.toml", read_file(kPaper) + "\n[actuator]\ndynamics = \"first-order\"\ntime_constant_s = 0.005\n");
+  const std::string out = models.file("limit.json");
+  const Run r = tool({"limit", model, "--dt", "0.00048828125", "--margin-s", "0.001", "--out", out});
+  CHECK_EXIT(2, r);
+  STRCMP_CONTAINS("[actuator] has first-order dynamics, which the limit artifact (format 2) cannot carry", r.err.c_str());
+  STRCMP_CONTAINS("discrete-exact 6.2186 ms), but with this actuator the loop tolerates 1.4120 ms", r.err.c_str());
+  CHECK_FALSE(fs::exists(out));
+  CHECK_FALSE(fs::exists(models.file("limit.hpp")));
+}
