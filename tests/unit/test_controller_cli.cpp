@@ -119,6 +119,8 @@ TEST(ControllerCli, OptionValuesOutsideTheirRangeAreRefusedBeforeTheBus) {
       {"--silence -1", "--silence S must be in [0, 1e+06] s (got -1)"},
       {"--ramp 0.01,2,1", "--ramp: T1 must be after T0 (got T0 = 2 s, T1 = 1 s)"},
       {"--sample-lead-s -1", "--sample-lead-s must be in [0, dt)"},
+      {"--dynamics first:0", "--dynamics T must be in (0, 1] s (got 0)"},
+      {"--dynamics second:1", "--dynamics must be none, first:T or third:T,FN,ZETA (got 'second:1')"},
   };
   for (const auto& [args, message] : node_cases) {
     const Result r = rths::test::run_command(rths::test::kActuatorExe,
@@ -128,4 +130,20 @@ TEST(ControllerCli, OptionValuesOutsideTheirRangeAreRefusedBeforeTheBus) {
     CHECK_TEXT(r.output.find(message) != std::string::npos, (args + "\n" + r.output).c_str());
     CHECK_TEXT(r.output.find("rthsnone0") == std::string::npos, r.output.c_str());
   }
+}
+
+// rths-actuator's servo comes from the model's [actuator]; --dynamics overrides it and says so,
+// before the bus is opened (here it does not exist: exit 4).
+TEST(ControllerCli, TheActuatorNodeSaysWhenDynamicsOverrideTheModelsActuator) {
+  rths::test::TempDir models;
+  const std::string model = models.write(
+      "servo.toml", rths::test::read_file(kModel) + "\n[actuator]\ndynamics = \"first-order\"\ntime_constant_s = 0.005\n");
+  const Result r = rths::test::run_command(rths::test::kActuatorExe, "'" + model +
+                                                                         "' --can rthsnone0 --excitation sine-sweep --delay-s 0.002 --dynamics none");
+  LONGS_EQUAL_TEXT(4, r.code, r.output.c_str());
+  CHECK_TEXT(r.err.find("rths-actuator: --dynamics none overrides the model file's [actuator] table") != std::string::npos, r.output.c_str());
+  const Result plain = rths::test::run_command(rths::test::kActuatorExe,
+                                               "'" + model + "' --can rthsnone0 --excitation sine-sweep --delay-s 0.002");
+  LONGS_EQUAL_TEXT(4, plain.code, plain.output.c_str());
+  CHECK_TEXT(plain.err.find("overrides") == std::string::npos, plain.output.c_str());
 }

@@ -141,3 +141,24 @@ TEST(SimCli, OptionValuesThatMeanNothingAreRefusedByName) {
   const Result ok = sim(base + "--dt 0.01");
   LONGS_EQUAL_TEXT(0, ok.code, ok.output.c_str());
 }
+
+// The model's [actuator] drives rig mode's servo, and --actuator overrides it and says so. At 4 ms
+// the paper model is stable behind a pure delay (tau_cr 6.2 ms) but not behind a 5 ms lag, whose
+// rig-loop tau_cr is 1.41 ms (docs/theory.md section 9.4). Paper mode says it has no actuator.
+TEST(SimCli, TheModelsActuatorDrivesRigModeAndAnOptionOverridesIt) {
+  const std::string model = tmp.write("servo.toml", read_file(kModel) + "\n[actuator]\ndynamics = \"first-order\"\ntime_constant_s = 0.005\n");
+  const std::string run = "emulate '" + model + "' --mode rig --dt 0.00048828125 --excitation sine-sweep --delay-s 0.004 --interlock off --json --out '" + dir;
+  const Result lagged = sim(run + "/lagged'");
+  LONGS_EQUAL_TEXT(0, lagged.code, rths::test::describe(lagged).c_str());
+  STRCMP_CONTAINS("\"final_state\": \"TRIPPED\"", lagged.out.c_str());
+  const Result pure = sim(run + "/pure' --actuator none");
+  LONGS_EQUAL_TEXT(0, pure.code, rths::test::describe(pure).c_str());
+  STRCMP_CONTAINS("rths-sim: --actuator none overrides the model file's [actuator] table", pure.err.c_str());
+  STRCMP_CONTAINS("\"final_state\": \"COMPLETED\"", pure.out.c_str());
+  const Result both = sim(run + "/both' --actuator none --actuator-time-constant-s 0.001");
+  LONGS_EQUAL(2, both.code);
+  STRCMP_CONTAINS("give --actuator or --actuator-time-constant-s, not both", both.err.c_str());
+  const Result paper = sim("emulate '" + model + "' --excitation sine-sweep --delay-s 0.004 --out '" + dir + "/paper'");
+  LONGS_EQUAL_TEXT(0, paper.code, rths::test::describe(paper).c_str());
+  STRCMP_CONTAINS("paper mode applies the delayed force without actuator dynamics", paper.err.c_str());
+}
