@@ -6,6 +6,21 @@
 
 namespace rths::analysis {
 
+namespace {
+// Why a set has no tau_cr (the first interval's upper edge), in the words of the other methods.
+std::string no_tau_cr_reason(const StableDelaySet& set) {
+  char text[160];
+  if (set.intervals.empty()) {
+    std::snprintf(text, sizeof text, "unstable for every delay up to %.6g s (the searched limit)", set.searched_tau_max_s);
+  } else if (set.intervals.front().first > 0.0) {
+    std::snprintf(text, sizeof text, "unstable without delay: stable from %.6g s", set.intervals.front().first);
+  } else {
+    std::snprintf(text, sizeof text, "stable for every delay up to %.6g s (the searched limit)", set.searched_tau_max_s);
+  }
+  return text;
+}
+}  // namespace
+
 nlohmann::json rig_loop_to_json(const RigLoop& loop, const StableDelaySet& set) {
   nlohmann::json j;
   j["method"] = kRigLoopMethod;
@@ -18,8 +33,9 @@ nlohmann::json rig_loop_to_json(const RigLoop& loop, const StableDelaySet& set) 
   j["substeps"] = loop.rates.substeps;
   j["lambda"] = loop.rates.lambda;
   const double tau_cr = set.tau_cr_s();
-  j["tau_cr_s"] = tau_cr > 0.0 && set.intervals.front().second < set.searched_tau_max_s ? nlohmann::json(tau_cr)
-                                                                                       : nlohmann::json(nullptr);
+  const bool has_tau_cr = tau_cr > 0.0 && set.intervals.front().second < set.searched_tau_max_s;
+  j["tau_cr_s"] = has_tau_cr ? nlohmann::json(tau_cr) : nlohmann::json(nullptr);
+  j["reason"] = has_tau_cr ? nlohmann::json(nullptr) : nlohmann::json(no_tau_cr_reason(set));
   nlohmann::json iv = nlohmann::json::array();
   for (const auto& [lo, hi] : set.intervals) iv.push_back({lo, hi});
   j["stable_delay_intervals_s"] = iv;
@@ -51,7 +67,7 @@ std::string rig_loop_table_lines(const RigLoop& loop, const StableDelaySet& set)
     what += c;
   }
   what += std::string(", actuator ") + model::to_string(loop.actuator.dynamics);
-  if (set.intervals.empty() || set.intervals.front().first > 0.0) what += ", unstable without delay";
+  if (set.tau_cr_s() == 0.0 || set.intervals.front().second >= set.searched_tau_max_s) what += ": " + no_tau_cr_reason(set);
   std::snprintf(line, sizeof line, "%-17s %5s %12s %12s %15s %14s  %s\n", kRigLoopMethod, "-", dt, tau, omega, "-",
                 what.c_str());
   out += line;

@@ -9,8 +9,8 @@
 namespace rths::analysis {
 
 // method "rig-loop"; compensation, compensated_delay_s (null for none and adaptive), actuator,
-// dt_s, substeps, lambda, tau_cr_s (the first interval's upper edge when it starts at 0, else
-// null), stable_delay_intervals_s ([lo, hi] ascending), edges (tau_s, omega_rad_s, direction),
+// dt_s, substeps, lambda, tau_cr_s (the first interval's upper edge when it starts at 0 and ends
+// before the search's limit, else null, and then reason says why), stable_delay_intervals_s ([lo, hi] ascending), edges (tau_s, omega_rad_s, direction),
 // searched_tau_max_s, rho_at_zero.
 nlohmann::json rig_loop_to_json(const RigLoop& loop, const StableDelaySet& set);
 

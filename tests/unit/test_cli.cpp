@@ -749,6 +749,8 @@ TEST(Cli, CriticalDelayRigLoopContract) {
   STRCMP_EQUAL("first-order", p.at("actuator").at("dynamics").get<std::string>().c_str());
   DOUBLES_EQUAL(0.001, p.at("actuator").at("time_constant_s").get<double>(), 0.0);
   CHECK(p.at("tau_cr_s").is_null());  // over-compensated: unstable at small delays
+  STRCMP_CONTAINS("unstable without delay: stable from 0.0007", p.at("reason").get<std::string>().c_str());
+  CHECK(rig.at("reason").is_null());
   const json& pe = p.at("edges");
   LONGS_EQUAL(2, pe.size());
   STRCMP_EQUAL("stabilising", pe[0].at("direction").get<std::string>().c_str());
