@@ -205,13 +205,16 @@ int run(int argc, char** argv) {
   RateOptions rates;
   add_rate_options(*cd, rates);
   std::string compensation = "none", actuator_text;
-  double compensated_delay = 0.0, rig_tau_max = 0.0;
+  double compensated_delay = 0.0, rig_tau_max = 0.0, actual_delay = 0.0;
   cd->add_option("--compensation", compensation,
                  "none | poly:N (N = 0..3) | adaptive: adds the rig-loop method, the loop as the rig runs it (the "
                  "stable actuator delays)");
   cd->add_option("--compensated-delay-s", compensated_delay, "poly:N: the delay the controller compensates [s]");
   cd->add_option("--actuator", actuator_text,
                  "none | first:T | third:T,FN,ZETA: the actuator's dynamics (default: the model's [actuator]); adds the rig-loop method");
+  cd->add_option("--actuator-delay-s", actual_delay,
+                 "Rig-loop method with poly:N or adaptive: at this actual actuator delay [s], the band of compensated "
+                 "delays (adaptive: of delay-estimate error) that keeps the loop stable");
   cd->add_option("--tau-max-s", rig_tau_max,
                  "Rig-loop method: largest actuator delay searched [s] (default: the compensated delay + 3 x the "
                  "discrete-exact tau_cr, at least 10 ms)");
@@ -315,12 +318,28 @@ int run(int argc, char** argv) {
         rig_tau_max = default_rig_tau_max(results, loop.compensation.compensated_delay_s);
       }
       const StableDelaySet set = rig_loop_stable_delays(m.stories, loop, rig_tau_max);
+      nlohmann::json rig_json = rig_loop_to_json(loop, set);
+      std::string rig_table = rig_loop_table_lines(loop, set);
+      if (cd->count("--actuator-delay-s") > 0) {
+        if (loop.compensation.mode == rths::control::CompensationMode::none)
+          throw BadInput("--actuator-delay-s needs --compensation poly:N or adaptive (the band is of compensated delays)");
+        require_in_range("--actuator-delay-s", actual_delay, kActuatorDelayRange);
+        const CompensatedDelayBand band = stable_compensated_delays(m.stories, loop, actual_delay, actual_delay + rig_tau_max);
+        RigLoop at = loop;
+        at.compensation.mode = rths::control::CompensationMode::polynomial;
+        at.compensation.compensated_delay_s = band.centre_s;
+        const LiftedLoop point(m.stories, at, actual_delay);
+        const LiftedLoop::Mode mode = point.dominant_mode();
+        const double rho = std::abs(mode.eigenvalue);
+        rig_json["at_actuator_delay"] = compensated_band_to_json(loop, band, mode, rho);
+        rig_table += compensated_band_table_lines(loop, band, mode, rho);
+      }
       if (json) {
         nlohmann::json doc = critical_delay_document(m, results);
-        doc["results"].push_back(rig_loop_to_json(loop, set));
+        doc["results"].push_back(rig_json);
         std::cout << doc.dump(2) << "\n";
       } else {
-        std::cout << critical_delay_table(m, results) << rig_loop_table_lines(loop, set);
+        std::cout << critical_delay_table(m, results) << rig_table;
       }
       return kOk;
     }

@@ -42,6 +42,27 @@ struct StableDelaySet {
 // states). Throws as LiftedLoop(), and std::invalid_argument for tau_max_s <= 0 ("tau_max_s").
 StableDelaySet rig_loop_stable_delays(const std::vector<model::Story>& stories, const RigLoop& loop, double tau_max_s);
 
+// At a given actual delay tau_a, the compensated delays tau_c that keep the loop stable: the
+// interval of tau_c around the configured one (polynomial) or around tau_a (adaptive, where
+// tau_c - tau_a is the delay estimate's error). `stable` is false, and lo = hi = that centre, when
+// the loop is unstable there.
+struct CompensatedDelayBand {
+  double tau_a_s = 0.0;
+  double centre_s = 0.0;  // the tau_c the band is taken around
+  bool stable = false;
+  double lo_s = 0.0, hi_s = 0.0;  // stable tau_c in [lo, hi]
+  bool lo_edge_found = false, hi_edge_found = false;  // false: stable to 0, or to tau_c_max_s
+  DelayEdge lo_edge, hi_edge;     // tau_s here is the tau_c of the edge; destabilising: leaving the band
+  double tau_c_max_s = 0.0;       // the search's upper limit (at least the centre)
+};
+
+// Scans tau_c from the centre down to 0 and up to tau_c_max_s in steps of dt/8 at tau_a and bisects
+// the first change each way to 1e-9 s. Precondition: loop.compensation is polynomial or adaptive
+// (its order is used; adaptive's centre is tau_a). Throws as LiftedLoop(), and std::invalid_argument
+// for compensation none ("compensation"). Cost: up to 8 (tau_c_max / dt) maps of one size.
+CompensatedDelayBand stable_compensated_delays(const std::vector<model::Story>& stories, const RigLoop& loop, double tau_a_s,
+                                               double tau_c_max_s);
+
 // "none", "poly:N", "adaptive" (the --compensation spelling).
 std::string compensation_name(const LoopCompensation& c);
 

@@ -88,4 +88,44 @@ std::string rig_loop_table_lines(const RigLoop& loop, const StableDelaySet& set)
   return out;
 }
 
+nlohmann::json compensated_band_to_json(const RigLoop& loop, const CompensatedDelayBand& band, const LiftedLoop::Mode& mode,
+                                        double rho) {
+  const bool adaptive = loop.compensation.mode == control::CompensationMode::adaptive;
+  nlohmann::json j;
+  j["tau_a_s"] = band.tau_a_s;
+  j["stable"] = band.stable;
+  j["rho"] = rho;
+  j["omega_rad_s"] = mode.omega_rad_s;
+  j["compensated_delay_band_s"] = band.stable ? nlohmann::json({band.lo_s, band.hi_s}) : nlohmann::json(nullptr);
+  j["estimate_error_band_s"] = band.stable && adaptive ? nlohmann::json({band.lo_s - band.tau_a_s, band.hi_s - band.tau_a_s})
+                                                       : nlohmann::json(nullptr);
+  nlohmann::json edges = nlohmann::json::array();
+  if (band.lo_edge_found) edges.push_back({{"tau_c_s", band.lo_edge.tau_s}, {"omega_rad_s", band.lo_edge.omega_rad_s}, {"side", "low"}});
+  if (band.hi_edge_found) edges.push_back({{"tau_c_s", band.hi_edge.tau_s}, {"omega_rad_s", band.hi_edge.omega_rad_s}, {"side", "high"}});
+  j["band_edges"] = edges;
+  j["searched_tau_c_max_s"] = band.tau_c_max_s;
+  return j;
+}
+
+std::string compensated_band_table_lines(const RigLoop& loop, const CompensatedDelayBand& band, const LiftedLoop::Mode& mode,
+                                         double rho) {
+  char line[320];
+  if (!band.stable) {
+    std::snprintf(line, sizeof line, "  at actuator delay %.4f ms: unstable (rho %.6g per step, %.3f rad/s)\n", band.tau_a_s * 1e3,
+                  rho, mode.omega_rad_s);
+    return line;
+  }
+  std::string out;
+  std::snprintf(line, sizeof line, "  at actuator delay %.4f ms: stable (rho %.6g); compensated delay may be %.4f .. %.4f ms", band.tau_a_s * 1e3,
+                rho, band.lo_s * 1e3, band.hi_s * 1e3);
+  out += line;
+  if (loop.compensation.mode == control::CompensationMode::adaptive) {
+    std::snprintf(line, sizeof line, " (delay estimate error %+.4f .. %+.4f ms)", (band.lo_s - band.tau_a_s) * 1e3,
+                  (band.hi_s - band.tau_a_s) * 1e3);
+    out += line;
+  }
+  out += "\n";
+  return out;
+}
+
 }  // namespace rths::analysis

@@ -756,10 +756,19 @@ TEST(Cli, CriticalDelayRigLoopContract) {
   STRCMP_EQUAL("stabilising", pe[0].at("direction").get<std::string>().c_str());
   DOUBLES_EQUAL(pe[0].at("tau_s").get<double>(), p.at("stable_delay_intervals_s")[0][0].get<double>(), 0.0);
 
-  const Run table = tool({"critical-delay", kPaper, "--dt", dt, "--compensation", "adaptive"});
+  const Run table = tool({"critical-delay", kPaper, "--dt", dt, "--compensation", "adaptive", "--actuator-delay-s", "0.008"});
   CHECK_EXIT(0, table);
   STRCMP_CONTAINS("rig-loop", table.out.c_str());
   STRCMP_CONTAINS("stable actuator delays [ms]: [0.0000, ", table.out.c_str());
+  STRCMP_CONTAINS("at actuator delay 8.0000 ms: stable", table.out.c_str());
+  STRCMP_CONTAINS("(delay estimate error -6.2", table.out.c_str());
+  const Run band = tool({"critical-delay", kPaper, "--dt", dt, "--compensation", "adaptive", "--actuator-delay-s", "0.008", "--json"});
+  CHECK_EXIT(0, band);
+  const json at = parse_json(band.out).at("results").at(4).at("at_actuator_delay");
+  CHECK(at.at("stable").get<bool>());
+  const json& err = at.at("estimate_error_band_s");
+  CHECK(err[0].get<double>() < -0.006 && err[1].get<double>() > 0.004);
+  LONGS_EQUAL(2, at.at("band_edges").size());
 
   // Refused by name: a delay poly:N needs or that is not used; a bad actuator; a bad search limit.
   const std::vector<std::pair<std::vector<std::string>, const char*>> bad = {
@@ -770,6 +779,7 @@ TEST(Cli, CriticalDelayRigLoopContract) {
       {{"--actuator", "third:0.001,20"}, "--actuator third:T,FN,ZETA takes three numbers"},
       {{"--compensation", "none", "--tau-max-s", "0"}, "--tau-max-s must be in (0, 0.5] s (got 0)"},
       {{"--compensation", "none", "--method", "discrete-exact"}, "--method and the rig-loop method exclude each other"},
+      {{"--compensation", "none", "--actuator-delay-s", "0.008"}, "--actuator-delay-s needs --compensation poly:N or adaptive"},
   };
   for (const auto& [extra, message] : bad) {
     std::vector<std::string> args = {"critical-delay", kPaper};

@@ -211,6 +211,33 @@ TEST(RigLoopAnalysis, AHeavyDamperHasUnstableWindowsEndingOnTicksThatAServoLagRe
   DOUBLES_EQUAL(0.025, smooth.intervals[0].second, 0.0);  // stable up to the search's limit
 }
 
+// Adaptive compensation at a given actual delay: the band of delay-estimate error that stays
+// stable. Its edges are where the loop map's spectral radius crosses 1, and it agrees with the
+// stable set of tau_a at a fixed tau_c (poly:2 at 8 ms is stable at tau_a = 8 ms, and so the band
+// at tau_a = 8 ms holds tau_c = 8 ms).
+TEST(RigLoopAnalysis, AdaptiveCompensationHasABandOfEstimateErrorThatStaysStable) {
+  const auto stories = test::paper_2dof();
+  const RigLoop adaptive = rig_loop(CompensationMode::adaptive, 2);
+  const analysis::CompensatedDelayBand band = analysis::stable_compensated_delays(stories, adaptive, 0.008, 0.03);
+  CHECK_TRUE(band.stable);
+  DOUBLES_EQUAL(0.008, band.centre_s, 0.0);
+  CHECK_TRUE(band.lo_edge_found && band.hi_edge_found);
+  CHECK_TRUE(band.lo_s < 0.008 - 0.005 && band.hi_s > 0.008 + 0.004);  // about -6.2 .. +4.7 ms of error
+  RigLoop at = rig_loop(CompensationMode::polynomial, 2, 0.0);
+  for (const double edge : {band.lo_s, band.hi_s}) {
+    at.compensation.compensated_delay_s = edge + (edge == band.lo_s ? 1e-6 : -1e-6);
+    CHECK_TRUE(analysis::LiftedLoop(stories, at, 0.008).spectral_radius() < 1.0);
+    at.compensation.compensated_delay_s = edge + (edge == band.lo_s ? -1e-6 : 1e-6);
+    CHECK_TRUE(analysis::LiftedLoop(stories, at, 0.008).spectral_radius() > 1.0);
+  }
+  CHECK_TRUE(band.hi_edge.omega_rad_s > 0.9 * 3.14159265358979 / kTick);  // over-estimated: the Nyquist chatter
+  CHECK_TRUE(band.lo_edge.omega_rad_s > 45.0 && band.lo_edge.omega_rad_s < 60.0);  // under-estimated: mode 2
+  const analysis::CompensatedDelayBand unstable =
+      analysis::stable_compensated_delays(stories, rig_loop(CompensationMode::polynomial, 3, 0.008), 0.008, 0.03);
+  CHECK_FALSE(unstable.stable);
+  check_rejects([&] { analysis::stable_compensated_delays(stories, rig_loop(), 0.008, 0.03); }, "compensation");
+}
+
 TEST(RigLoopAnalysis, BadLoopsAreRefusedByName) {
   const auto stories = test::paper_2dof();
   check_rejects([&] { analysis::rig_loop_stable_delays(stories, rig_loop(CompensationMode::polynomial, 4, 0.008), 0.01); },
