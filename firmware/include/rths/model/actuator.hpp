@@ -49,13 +49,4 @@ inline const char* check(const Actuator& a) {
   return nullptr;
 }
 
-// Two models describe the same transfer system (the fields their dynamics use are equal).
-inline bool same_dynamics(const Actuator& a, const Actuator& b) {
-  if (a.dynamics != b.dynamics) return false;
-  if (a.dynamics == ActuatorDynamics::none) return true;
-  if (a.time_constant_s != b.time_constant_s) return false;
-  return a.dynamics != ActuatorDynamics::third_order ||
-         (a.natural_frequency_hz == b.natural_frequency_hz && a.damping_ratio == b.damping_ratio);
-}
-
 }  // namespace rths::model
