@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(rths VERSION 0.1.0 LANGUAGES CXX)
+project(rths VERSION 0.2.0 LANGUAGES CXX)
 
 # rths: tool chain for real-time hybrid simulation (RTHS).
 #   firmware/       allocation-free controller library (depends on Eigen and hal/ interfaces only)

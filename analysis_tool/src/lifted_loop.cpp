@@ -75,10 +75,12 @@ LiftedLoop::LiftedLoop(const std::vector<model::Story>& stories, const RigLoop& 
   for (int i = 0; i < 4; ++i)
     if (weights_.col(i).cwiseAbs().maxCoeff() > 0.0) history_ = i + 1;
 
-  // The compensator: its weights at tau_c / dt (adaptive: converged, tau_c = tau).
+  // The compensator: its weights at tau_c / dt (adaptive: converged to the estimate, the pure delay
+  // plus the dynamics' lag).
   const LoopCompensation& c = loop.compensation;
   const int order = c.mode == control::CompensationMode::none ? 0 : c.order;
-  const double tau_c = c.mode == control::CompensationMode::adaptive ? tau : c.compensated_delay_s;
+  const double tau_c =
+      c.mode == control::CompensationMode::adaptive ? tau + model::low_frequency_lag_s(loop.actuator) : c.compensated_delay_s;
   comp_ = control::extrapolation_weights(order, order == 0 ? 0.0 : tau_c / rates.tick_s);
   comp_taps_ = order;
 

@@ -28,6 +28,7 @@
 #include "lifted_frame.hpp"
 #include "rths/control/delay_compensation.hpp"
 #include "rths/model/actuator.hpp"
+#include "rths/model/compensation.hpp"
 #include "rths/model/story.hpp"
 
 namespace rths::analysis {
@@ -50,13 +51,10 @@ void validate(const MultiRateLoop& loop);
 // + W(j, 4) d_{b+1} (the target set at tick L). Throws as validate().
 Eigen::MatrixXd command_generator_weights(const MultiRateLoop& loop);
 
-// The controller's delay compensation, as configured (ControllerConfig: compensation,
-// polynomial_order, compensated_delay_s). Adaptive: the estimator has converged, tau_c = tau.
-struct LoopCompensation {
-  control::CompensationMode mode = control::CompensationMode::none;
-  int order = 0;                  // 0..3 (polynomial and adaptive)
-  double compensated_delay_s = 0; // polynomial: tau_c >= 0
-};
+// The controller's delay compensation, as configured (control::compensation_of). Adaptive: the
+// estimator has converged to what it reads, tau_c = tau + the actuator's low-frequency lag
+// (model::low_frequency_lag_s).
+using LoopCompensation = model::Compensation;
 
 // Throws std::invalid_argument naming the bad field ("compensation order", "compensated delay").
 void validate(const LoopCompensation& c);

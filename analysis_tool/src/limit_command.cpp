@@ -1,6 +1,7 @@
 #include "limit_command.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -22,6 +23,39 @@ limit::LimitArtifact artifact_header(const FrameModel& model) {
   a.substeps = 1;  // single rate; command_order and target_latency_ticks stay 0
   a.model_sha256 = model::model_hash(model.stories.data(), model.stories.size());
   return a;
+}
+
+// The pure-delay methods certify [0, tau_cr) of an uncompensated loop behind no dynamics.
+void certify_pure_delay(limit::LimitArtifact& a) {
+  a.compensation = {};
+  a.actuator = {};
+  a.nominal_delay_s = 0.0;
+  a.interval_count = 1;
+  a.stable_intervals = {};
+  a.stable_intervals[0] = {0.0, a.tau_cr_s};
+}
+
+// The frame's mode whose natural frequency is nearest omega (0 if none is within 25 %).
+int nearest_mode(const FrameModel& model, double omega_rad_s) {
+  const Eigen::VectorXd w = natural_frequencies(assemble_frame(model.stories));
+  int mode = 0;
+  double best = 0.25;
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    const double rel = std::abs(w(i) - omega_rad_s) / w(i);
+    if (rel < best) best = rel, mode = static_cast<int>(i) + 1;
+  }
+  return mode;
+}
+
+std::string milliseconds(const std::vector<std::pair<double, double>>& intervals) {
+  if (intervals.empty()) return "none";
+  std::string out;
+  for (const auto& [lo, hi] : intervals) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%s[%.4f, %.4f] ms", out.empty() ? "" : ", ", lo * 1e3, hi * 1e3);
+    out += buf;
+  }
+  return out;
 }
 
 }  // namespace
@@ -55,6 +89,7 @@ LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, in
   a.omega_cr_rad_s = best->omega_cr_rad_s;
   a.margin_s = margin_s;
   a.dt_s = dt_s;
+  certify_pure_delay(a);
   limit::seal(a);
 
   b.provenance["model_source"] = model.source;
@@ -81,14 +116,7 @@ LimitBuild build_multi_rate_limit(const FrameModel& model, const MultiRateLoop& 
   a.lambda = loop.lambda;
   a.method = limit::Method::multi_rate_lifted;
   a.pade_order = 0;
-  const Eigen::VectorXd w = natural_frequencies(assemble_frame(model.stories));
-  int mode = 0;
-  double best = 0.25;
-  for (Eigen::Index i = 0; i < w.size(); ++i) {
-    const double rel = std::abs(w(i) - r.omega_cr_rad_s) / w(i);
-    if (rel < best) best = rel, mode = static_cast<int>(i) + 1;
-  }
-  a.critical_mode = static_cast<std::uint16_t>(mode);
+  a.critical_mode = static_cast<std::uint16_t>(nearest_mode(model, r.omega_cr_rad_s));
   a.tau_cr_s = r.tau_cr_s;
   a.omega_cr_rad_s = r.omega_cr_rad_s;
   a.margin_s = margin_s;
@@ -97,6 +125,7 @@ LimitBuild build_multi_rate_limit(const FrameModel& model, const MultiRateLoop& 
   a.substeps = rates.substeps;
   a.command_order = rates.command_order;
   a.target_latency_ticks = rates.target_latency_ticks;
+  certify_pure_delay(a);
   limit::seal(a);
 
   b.provenance["model_source"] = model.source;
@@ -104,6 +133,82 @@ LimitBuild build_multi_rate_limit(const FrameModel& model, const MultiRateLoop& 
   b.provenance["chosen"] = "multi-rate-lifted: tau_cr of the one-integration-step map of the multi-rate loop";
   b.provenance["integration_step_s"] = step;
   b.provenance["lifted_states"] = r.lifted_states;
+  b.provenance["critical_mode_rule"] = "the frame mode whose natural frequency is nearest omega_cr (within 25 %)";
+  return b;
+}
+
+LimitBuild build_rig_loop_limit(const FrameModel& model, const RigLoop& loop, double nominal_delay_s, double margin_s,
+                                double tau_max_s) {
+  if (!(nominal_delay_s >= 0.0) || !(nominal_delay_s < tau_max_s))
+    throw std::invalid_argument("--nominal-delay-s must be in [0, tau_max) = [0, " + std::to_string(tau_max_s) + ") s (got " +
+                                std::to_string(nominal_delay_s) + ")");
+  const StableDelaySet set = rig_loop_stable_delays(model.stories, loop, tau_max_s);
+  const auto& iv = set.intervals;
+  char nominal_ms[32], tau_max_ms[32];
+  std::snprintf(nominal_ms, sizeof nominal_ms, "%.4f ms", nominal_delay_s * 1e3);
+  std::snprintf(tau_max_ms, sizeof tau_max_ms, "%.4f ms", tau_max_s * 1e3);
+  std::size_t op = iv.size();
+  for (std::size_t i = 0; i < iv.size(); ++i)
+    if ((iv[i].first == 0.0 || iv[i].first < nominal_delay_s) && nominal_delay_s < iv[i].second) op = i;
+  if (op == iv.size())
+    throw LimitBuildError(std::string("the loop (compensation ") + compensation_name(loop.compensation) + ", actuator " +
+                          model::to_string(loop.actuator.dynamics) + ") is unstable at the nominal delay " + nominal_ms +
+                          ": its stable actuator delays up to " + tau_max_ms + " are " +
+                          milliseconds(iv) + ". No limit can make it safe: choose another compensation, or the nominal delay");
+  const auto& [lo, hi] = iv[op];
+  if (hi >= set.searched_tau_max_s)
+    throw LimitBuildError(std::string("the loop stays stable from the nominal delay ") + nominal_ms + " up to the search's limit " +
+                          tau_max_ms + ": no edge to enforce (raise --tau-max-s)");
+  const bool margin_fits = margin_s >= 0.0 && nominal_delay_s < hi - margin_s && (lo == 0.0 || nominal_delay_s > lo + margin_s);
+  if (!margin_fits) {
+    char why[240];
+    std::snprintf(why, sizeof why,
+                  "--margin-s must be >= 0 and leave the nominal delay %s inside the operating interval [%.4f, %.4f] ms "
+                  "shrunk by it (got %.4f ms)",
+                  nominal_ms, lo * 1e3, hi * 1e3, margin_s * 1e3);
+    throw std::invalid_argument(why);
+  }
+  // At most kMaxStableIntervals, a run of them around the operating one: the delay leaves the
+  // operating interval, and trips, before it could reach one further away.
+  const std::size_t keep = std::min<std::size_t>(iv.size(), limit::kMaxStableIntervals);
+  const std::size_t first = std::min(op > keep / 2 ? op - keep / 2 : 0, iv.size() - keep);
+  const DelayEdge* upper = nullptr;
+  for (const DelayEdge& e : set.edges)
+    if (e.tau_s == hi) upper = &e;
+
+  LimitBuild b;
+  limit::LimitArtifact& a = b.artifact;
+  a = artifact_header(model);
+  a.lambda = loop.rates.lambda;
+  a.method = limit::Method::rig_loop;
+  a.pade_order = 0;
+  a.tau_cr_s = hi;
+  a.omega_cr_rad_s = upper != nullptr ? upper->omega_rad_s : 0.0;
+  a.critical_mode = static_cast<std::uint16_t>(nearest_mode(model, a.omega_cr_rad_s));
+  a.margin_s = margin_s;
+  a.dt_s = loop.rates.tick_s;
+  const limit::LoopRates rates =
+      limit::loop_rates(loop.rates.substeps, loop.rates.command_order, loop.rates.target_latency_ticks);
+  a.substeps = rates.substeps;
+  a.command_order = rates.command_order;
+  a.target_latency_ticks = rates.target_latency_ticks;
+  a.compensation = model::normalised(loop.compensation);
+  a.actuator = loop.actuator;
+  a.nominal_delay_s = nominal_delay_s;
+  a.interval_count = static_cast<std::uint8_t>(keep);
+  a.stable_intervals = {};
+  for (std::size_t i = 0; i < keep; ++i) a.stable_intervals[i] = {iv[first + i].first, iv[first + i].second};
+  limit::seal(a);
+
+  b.provenance["model_source"] = model.source;
+  b.provenance["model_name"] = model.name;
+  b.provenance["chosen"] = std::string(kRigLoopMethod) +
+                           ": the stable intervals of the actuator's pure delay for the loop as the rig runs it "
+                           "(compensation and actuator dynamics included); tau_cr is the operating interval's upper edge";
+  b.provenance["searched_tau_max_s"] = set.searched_tau_max_s;
+  b.provenance["stable_interval_count"] = iv.size();
+  b.provenance["intervals_dropped"] = iv.size() - keep;
+  b.provenance["integration_step_s"] = loop.rates.tick_s * loop.rates.substeps;
   b.provenance["critical_mode_rule"] = "the frame mode whose natural frequency is nearest omega_cr (within 25 %)";
   return b;
 }

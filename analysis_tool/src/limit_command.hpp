@@ -1,12 +1,14 @@
 #pragma once
 // Builds the limit artifact for a model: the smaller of the discrete-pade and discrete-exact
-// critical delays at the controller's time step.
+// critical delays at the controller's time step, the lifted multi-rate loop's, or, for a loop with
+// compensation or actuator dynamics, the rig loop's stable intervals.
 
 #include <nlohmann/json.hpp>
 
 #include "critical_delay.hpp"
 #include "model_file.hpp"
 #include "multi_rate.hpp"
+#include "stable_delays.hpp"
 #include "rths/limit/limit_artifact.hpp"
 
 namespace rths::analysis {
@@ -33,5 +35,16 @@ LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, in
 // the frame's mode whose natural frequency is nearest omega_cr (0 if none is within 25 %).
 // Throws as build_limit, and std::invalid_argument for a bad loop.
 LimitBuild build_multi_rate_limit(const FrameModel& model, const MultiRateLoop& loop, double margin_s);
+
+// The limit of the rig loop (stable_delays.hpp): method rig_loop, the loop's rates, compensation
+// and actuator, the stable intervals of the actuator's pure delay up to tau_max_s (at most
+// limit::kMaxStableIntervals: those nearest the operating one), nominal_delay_s and the margin.
+// tau_cr_s and omega_cr are the operating interval's upper edge, critical_mode as for the
+// multi-rate limit. Throws LimitBuildError when the loop is unstable at the nominal delay (the
+// message lists the stable intervals) or stable up to tau_max_s above it (no edge to enforce);
+// std::invalid_argument when the margin does not fit inside the operating interval around the
+// nominal delay, and as rig_loop_stable_delays.
+LimitBuild build_rig_loop_limit(const FrameModel& model, const RigLoop& loop, double nominal_delay_s, double margin_s,
+                                double tau_max_s);
 
 }  // namespace rths::analysis

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <limits>
 #include <set>
+#include <span>
 #include <sstream>
 #include <string_view>
 #include <vector>
@@ -26,9 +27,21 @@ namespace {
 
 using nlohmann::json;
 
-constexpr const char* kPadeName = "discrete-pade";
-constexpr const char* kExactName = "discrete-exact";
-constexpr const char* kMultiRateName = "multi-rate-lifted";
+constexpr limit::Method kMethods[] = {limit::Method::discrete_pade, limit::Method::discrete_exact,
+                                      limit::Method::multi_rate_lifted, limit::Method::rig_loop};
+constexpr model::CompensationMode kCompensationModes[] = {model::CompensationMode::none, model::CompensationMode::polynomial,
+                                                          model::CompensationMode::adaptive};
+constexpr model::ActuatorDynamics kDynamics[] = {model::ActuatorDynamics::none, model::ActuatorDynamics::first_order,
+                                                 model::ActuatorDynamics::third_order};
+
+// "\"a\", \"b\" or \"c\"" from names.
+template <typename Enum, std::size_t N, typename Name>
+std::string one_of(const Enum (&values)[N], Name name) {
+  std::string out;
+  for (std::size_t i = 0; i < N; ++i)
+    out += std::string(i == 0 ? "" : i + 1 == N ? " or " : ", ") + "\"" + name(values[i]) + "\"";
+  return out;
+}
 
 std::string hex(const crypto::Sha256Digest& digest) {
   char text[65];
@@ -51,12 +64,29 @@ void require_finite(double value, const char* field) {
   }
 }
 
+// The fields format 3 added, as far as the JSON and the header must represent them.
+void check_writable_v3(const limit::LimitArtifact& a) {
+  require_finite(a.compensation.compensated_delay_s, "compensation.compensated_delay_s");
+  require_finite(a.actuator.time_constant_s, "actuator.time_constant_s");
+  require_finite(a.actuator.natural_frequency_hz, "actuator.natural_frequency_hz");
+  require_finite(a.actuator.damping_ratio, "actuator.damping_ratio");
+  require_finite(a.nominal_delay_s, "nominal_delay_s");
+  if (a.interval_count < 1 || a.interval_count > limit::kMaxStableIntervals)
+    throw std::invalid_argument("limit artifact interval_count " + std::to_string(a.interval_count) + " is not 1.." +
+                                std::to_string(limit::kMaxStableIntervals) + " and cannot be written");
+  for (const limit::DelayInterval& v : a.stable_intervals) {
+    require_finite(v.lo_s, "stable_intervals");
+    require_finite(v.hi_s, "stable_intervals");
+  }
+}
+
 // --- reading --------------------------------------------------------------------------------
 
 // Reads one object's keys; every error names `context` (the file or "limit JSON") and the key.
 class Reader {
  public:
-  Reader(const json& object, std::string context) : obj_(object), context_(std::move(context)) {
+  Reader(const json& object, std::string context, std::string prefix = {})
+      : obj_(object), context_(std::move(context)), prefix_(std::move(prefix)) {
     if (!obj_.is_object()) fail("the top level must be a JSON object");
   }
 
@@ -64,7 +94,7 @@ class Reader {
     throw LimitFileError(context_ + ": " + what);
   }
   [[noreturn]] void fail_key(const char* key, const std::string& what) const {
-    fail("key '" + std::string(key) + "' " + what);
+    fail("key '" + prefix_ + key + "' " + what);
   }
 
   const json& at(const char* key) const {
@@ -83,7 +113,8 @@ class Reader {
   UInt unsigned_integer_value(const char* key, const json& v) const {
     constexpr auto kMax = std::numeric_limits<UInt>::max();
     if (!v.is_number_integer()) fail_key(key, "must be an integer");
-    if (v.is_number_unsigned()) {
+    // A parsed non-negative integer is unsigned; one set from a C++ int is signed.
+    if (v.is_number_unsigned() || v.get<std::int64_t>() >= 0) {
       const auto u = v.get<std::uint64_t>();
       if (u <= kMax) return static_cast<UInt>(u);
     }
@@ -104,6 +135,21 @@ class Reader {
     return v.get<std::string>();
   }
 
+  // The object under key, read with its own known keys; errors name "key.sub".
+  Reader object(const char* key, std::span<const std::string_view> known) const {
+    const json& v = at(key);
+    if (!v.is_object()) fail_key(key, "must be an object");
+    Reader sub(v, context_, std::string(key) + ".");
+    sub.refuse_unknown(known, "");
+    return sub;
+  }
+
+  void refuse_unknown(std::span<const std::string_view> known, const char* what) const {
+    for (const auto& item : obj_.items())
+      if (std::find(known.begin(), known.end(), item.key()) == known.end())
+        fail("unknown key '" + prefix_ + item.key() + "'" + what);
+  }
+
   crypto::Sha256Digest digest(const char* key) const {
     const std::string text = string(key);
     crypto::Sha256Digest d{};
@@ -116,15 +162,41 @@ class Reader {
  private:
   const json& obj_;
   std::string context_;
+  std::string prefix_;  // "compensation." in a nested object
 };
 
 // Every key the format has. Anything else is refused: a reader of the file would take it for
 // part of the limit (a "trip_threshold_ms" the firmware never sees), or it is a typo of a key.
-constexpr std::array<std::string_view, 19> kKnownKeys{
-    "format_version", "tool_version", "method",           "pade_order",     "critical_mode",
-    "story_count",    "tau_cr_s",     "omega_cr_rad_s",   "margin_s",       "trip_threshold_s",
-    "dt_s",           "lambda",       "substeps",         "command_order",  "target_latency_ticks",
-    "model_sha256",   "integrity_sha256", "provenance",   "note"};
+constexpr std::array<std::string_view, 23> kKnownKeys{
+    "format_version", "tool_version",     "method",           "pade_order",     "critical_mode",
+    "story_count",    "tau_cr_s",         "omega_cr_rad_s",   "margin_s",       "trip_threshold_s",
+    "dt_s",           "lambda",           "substeps",         "command_order",  "target_latency_ticks",
+    "compensation",   "actuator",         "nominal_delay_s",  "stable_delay_intervals_s",
+    "model_sha256",   "integrity_sha256", "provenance",       "note"};
+constexpr std::array<std::string_view, 3> kCompensationKeys{"mode", "order", "compensated_delay_s"};
+constexpr std::array<std::string_view, 4> kActuatorKeys{"dynamics", "time_constant_s", "natural_frequency_hz",
+                                                        "damping_ratio"};
+
+// A name of one of `values`, or fail naming the key and the names.
+template <typename Enum, std::size_t N, typename Name>
+Enum named(const Reader& r, const char* key, const Enum (&values)[N], Name name) {
+  const std::string text = r.string(key);
+  for (Enum v : values)
+    if (text == name(v)) return v;
+  r.fail_key(key, "must be " + one_of(values, name));
+}
+
+// Formats before 3 certify a pure delay on an uncompensated loop only: refused with the way out.
+void refuse_old_format(const Reader& r, std::uint32_t version) {
+  if (version == limit::kFormatVersion) return;
+  if (version == 1 || version == 2)
+    r.fail("format_version " + std::to_string(version) +
+           " (written by rths 0.1.0 and earlier) is no longer read: format 3 also records the compensation, the actuator "
+           "and the stable delay intervals it certifies. Regenerate the file from its model with rths-analyze limit "
+           "MODEL --margin-s M --out FILE, with the --dt, rate, --compensation and --actuator options of the loop you run");
+  r.fail_key("format_version", "is " + std::to_string(version) + ": this tool reads format " +
+                                   std::to_string(limit::kFormatVersion));
+}
 
 // trip_threshold_s is derived (tau_cr_s - margin_s), so the digest leaves it out; but it is the
 // number a person reads. One that disagrees with the sealed values misleads them: refused. The
@@ -145,12 +217,11 @@ void check_trip_threshold(const Reader& r, const json& j, const limit::LimitArti
 
 limit::LimitArtifact read_artifact(const json& j, std::string context) {
   const Reader r(j, std::move(context));
-  for (const auto& item : j.items())
-    if (std::find(kKnownKeys.begin(), kKnownKeys.end(), item.key()) == kKnownKeys.end())
-      r.fail("unknown key '" + item.key() + "' (a limit artifact has only the keys rths-analyze limit writes)");
+  r.refuse_unknown(kKnownKeys, " (a limit artifact has only the keys rths-analyze limit writes)");
   limit::LimitArtifact a{};
 
   a.format_version = r.unsigned_integer<std::uint32_t>("format_version");
+  refuse_old_format(r, a.format_version);
 
   const std::string version = r.string("tool_version");
   if (version.size() >= a.tool_version.size() || version.find('\0') != std::string::npos) {
@@ -158,19 +229,9 @@ limit::LimitArtifact read_artifact(const json& j, std::string context) {
   }
   std::memcpy(a.tool_version.data(), version.data(), version.size());  // rest stays zero
 
-  const std::string method = r.string("method");
-  if (method == kPadeName) {
-    a.method = limit::Method::discrete_pade;
-  } else if (method == kExactName) {
-    a.method = limit::Method::discrete_exact;
-  } else if (method == kMultiRateName) {
-    a.method = limit::Method::multi_rate_lifted;
-  } else {
-    r.fail_key("method", std::string("must be \"") + kPadeName + "\", \"" + kExactName + "\" or \"" +
-                             kMultiRateName + "\"");
-  }
+  a.method = named(r, "method", kMethods, limit::method_name);
 
-  // null means "no Pade order" (discrete-exact). Whether it fits the method is a value check
+  // null means "no Pade order" (the other methods). Whether it fits the method is a value check
   // left to check_for_arming, like every other question of meaning.
   const json& pade = r.at("pade_order");
   a.pade_order = pade.is_null() ? 0 : r.unsigned_integer_value<std::uint8_t>("pade_order", pade);
@@ -182,15 +243,33 @@ limit::LimitArtifact read_artifact(const json& j, std::string context) {
   a.margin_s = r.number("margin_s");
   a.dt_s = r.number("dt_s");
   a.lambda = r.number("lambda");
-  if (a.format_version == 1) {
-    // Version 1 had no rate fields: read it as single rate, so that the firmware's refusal
-    // names the format version rather than a missing key.
-    a.substeps = 1;
-  } else {
-    a.substeps = r.unsigned_integer<std::uint16_t>("substeps");
-    a.command_order = r.unsigned_integer<std::uint8_t>("command_order");
-    a.target_latency_ticks = r.unsigned_integer<std::uint8_t>("target_latency_ticks");
+  a.substeps = r.unsigned_integer<std::uint16_t>("substeps");
+  a.command_order = r.unsigned_integer<std::uint8_t>("command_order");
+  a.target_latency_ticks = r.unsigned_integer<std::uint8_t>("target_latency_ticks");
+
+  const Reader c = r.object("compensation", kCompensationKeys);
+  a.compensation.mode = named(c, "mode", kCompensationModes, [](model::CompensationMode m) { return model::to_string(m); });
+  a.compensation.order = c.unsigned_integer<std::uint8_t>("order");
+  a.compensation.compensated_delay_s = c.number("compensated_delay_s");
+  const Reader act = r.object("actuator", kActuatorKeys);
+  a.actuator.dynamics = named(act, "dynamics", kDynamics, [](model::ActuatorDynamics d) { return model::to_string(d); });
+  a.actuator.time_constant_s = act.number("time_constant_s");
+  a.actuator.natural_frequency_hz = act.number("natural_frequency_hz");
+  a.actuator.damping_ratio = act.number("damping_ratio");
+  a.nominal_delay_s = r.number("nominal_delay_s");
+
+  const json& intervals = r.at("stable_delay_intervals_s");
+  if (!intervals.is_array() || intervals.empty() || intervals.size() > limit::kMaxStableIntervals)
+    r.fail_key("stable_delay_intervals_s",
+               "must be a list of 1 to " + std::to_string(limit::kMaxStableIntervals) + " intervals [lo, hi] in seconds");
+  a.interval_count = static_cast<std::uint8_t>(intervals.size());
+  for (std::size_t i = 0; i < intervals.size(); ++i) {
+    const json& v = intervals[i];
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      r.fail_key("stable_delay_intervals_s", "entry " + std::to_string(i + 1) + " must be [lo, hi], two numbers");
+    a.stable_intervals[i] = {v[0].get<double>(), v[1].get<double>()};
   }
+
   a.model_sha256 = r.digest("model_sha256");
   a.integrity_sha256 = r.digest("integrity_sha256");
   check_trip_threshold(r, j, a);
@@ -233,13 +312,11 @@ std::string byte_list(const crypto::Sha256Digest& d) {
 }
 
 std::string method_literal(limit::Method m) {
-  switch (m) {
-    case limit::Method::discrete_pade:
-      return "rths::limit::Method::discrete_pade";
-    case limit::Method::discrete_exact:
-      return "rths::limit::Method::discrete_exact";
-    case limit::Method::multi_rate_lifted:
-      return "rths::limit::Method::multi_rate_lifted";
+  for (limit::Method known : kMethods) {
+    if (m != known) continue;
+    std::string name = limit::method_name(m);
+    std::replace(name.begin(), name.end(), '-', '_');
+    return "rths::limit::Method::" + name;
   }
   // Keep an unknown byte as it is: the header must reproduce the artifact, and
   // check_for_arming will refuse it.
@@ -264,27 +341,19 @@ nlohmann::json limit_to_json(const limit::LimitArtifact& a, const nlohmann::json
   require_finite(a.margin_s, "margin_s");
   require_finite(a.dt_s, "dt_s");
   require_finite(a.lambda, "lambda");
+  check_writable_v3(a);
 
   json j = json::object();
   j["format_version"] = a.format_version;
   j["tool_version"] = tool_version_string(a);
-  switch (a.method) {
-    case limit::Method::discrete_pade:
-      j["method"] = kPadeName;
-      j["pade_order"] = a.pade_order;
-      break;
-    case limit::Method::discrete_exact:
-    case limit::Method::multi_rate_lifted:
-      j["method"] = a.method == limit::Method::discrete_exact ? kExactName : kMultiRateName;
-      // A non-zero order would be lost as null; write it so the integrity digest still fails
-      // or passes exactly as it does for the binary artifact.
-      j["pade_order"] = a.pade_order == 0 ? json(nullptr) : json(a.pade_order);
-      break;
-    default:
-      throw std::invalid_argument("limit artifact method byte " +
-                                  std::to_string(static_cast<unsigned>(a.method)) +
-                                  " names no method");
-  }
+  const char* method = limit::method_name(a.method);
+  if (method == nullptr)
+    throw std::invalid_argument("limit artifact method byte " + std::to_string(static_cast<unsigned>(a.method)) +
+                                " names no method");
+  j["method"] = method;
+  // Only discrete-pade has an order. A non-zero one under another method would be lost as null;
+  // write it so the integrity digest still fails or passes exactly as for the binary artifact.
+  j["pade_order"] = a.method != limit::Method::discrete_pade && a.pade_order == 0 ? json(nullptr) : json(a.pade_order);
   j["critical_mode"] = a.critical_mode;
   j["story_count"] = a.story_count;
   j["tau_cr_s"] = a.tau_cr_s;
@@ -296,6 +365,18 @@ nlohmann::json limit_to_json(const limit::LimitArtifact& a, const nlohmann::json
   j["substeps"] = a.substeps;
   j["command_order"] = a.command_order;
   j["target_latency_ticks"] = a.target_latency_ticks;
+  j["compensation"] = {{"mode", model::to_string(a.compensation.mode)},
+                       {"order", a.compensation.order},
+                       {"compensated_delay_s", a.compensation.compensated_delay_s}};
+  j["actuator"] = {{"dynamics", model::to_string(a.actuator.dynamics)},
+                   {"time_constant_s", a.actuator.time_constant_s},
+                   {"natural_frequency_hz", a.actuator.natural_frequency_hz},
+                   {"damping_ratio", a.actuator.damping_ratio}};
+  j["nominal_delay_s"] = a.nominal_delay_s;
+  json intervals = json::array();
+  for (int i = 0; i < a.interval_count && i < limit::kMaxStableIntervals; ++i)
+    intervals.push_back({a.stable_intervals[static_cast<std::size_t>(i)].lo_s, a.stable_intervals[static_cast<std::size_t>(i)].hi_s});
+  j["stable_delay_intervals_s"] = intervals;
   j["model_sha256"] = hex(a.model_sha256);
   j["integrity_sha256"] = hex(a.integrity_sha256);
   j["provenance"] = provenance;
@@ -359,6 +440,7 @@ std::string limit_to_header(const limit::LimitArtifact& a, std::string_view mode
                            {"dt_s", a.dt_s},
                            {"lambda", a.lambda}};
   for (const Field& f : doubles) require_finite(f.value, f.name);
+  check_writable_v3(a);
 
   std::ostringstream out;
   out << "// Generated by rths-analyze " << rths::kVersion << " from model \""
@@ -388,6 +470,24 @@ std::string limit_to_header(const limit::LimitArtifact& a, std::string_view mode
   out << "    .substeps = " << a.substeps << ",\n"
       << "    .command_order = " << static_cast<unsigned>(a.command_order) << ",\n"
       << "    .target_latency_ticks = " << static_cast<unsigned>(a.target_latency_ticks) << ",\n";
+  const auto number = [](double v) { return hex_float(v) + " /* " + decimal(v) + " */"; };
+  std::string dynamics = model::to_string(a.actuator.dynamics);
+  std::replace(dynamics.begin(), dynamics.end(), '-', '_');
+  out << "    .compensation = {.mode = rths::model::CompensationMode::" << model::to_string(a.compensation.mode)
+      << ", .order = " << a.compensation.order << ",\n"
+      << "                     .compensated_delay_s = " << number(a.compensation.compensated_delay_s) << "},\n"
+      << "    .actuator = {.dynamics = rths::model::ActuatorDynamics::" << dynamics << ",\n"
+      << "                 .time_constant_s = " << number(a.actuator.time_constant_s) << ",\n"
+      << "                 .natural_frequency_hz = " << number(a.actuator.natural_frequency_hz) << ",\n"
+      << "                 .damping_ratio = " << number(a.actuator.damping_ratio) << "},\n"
+      << "    .nominal_delay_s = " << number(a.nominal_delay_s) << ",\n"
+      << "    .interval_count = " << static_cast<unsigned>(a.interval_count) << ",\n"
+      << "    .stable_intervals = {{";
+  for (int i = 0; i < a.interval_count; ++i) {
+    const limit::DelayInterval& v = a.stable_intervals[static_cast<std::size_t>(i)];
+    out << (i > 0 ? "," : "") << "\n        {" << number(v.lo_s) << ", " << number(v.hi_s) << "}";
+  }
+  out << "}},\n";
   out << "    .model_sha256 = " << byte_list(a.model_sha256) << ",\n"
       << "    .integrity_sha256 = " << byte_list(a.integrity_sha256) << ",\n"
       << "};\n\n"

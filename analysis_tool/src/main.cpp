@@ -232,6 +232,20 @@ int run(int argc, char** argv) {
   lim->add_option("--dt", dt, "Controller time step [s] (default: the model's dt_s)");
   lim->add_option("--pade-order", pade_order, "Pade order of the discrete-pade method, 1..6")->capture_default_str();
   add_rate_options(*lim, rates);
+  double nominal_delay = 0.0;
+  lim->add_option("--compensation", compensation,
+                  "none | poly:N (N = 0..3) | adaptive: the controller's compensation; other than none, the limit holds "
+                  "the rig loop's stable actuator delays (method rig-loop)");
+  lim->add_option("--compensated-delay-s", compensated_delay, "poly:N: the delay the controller compensates [s]");
+  lim->add_option("--actuator", actuator_text,
+                  "none | first:T | third:T,FN,ZETA: the actuator's dynamics (default: the model's [actuator]); with "
+                  "dynamics, method rig-loop");
+  lim->add_option("--nominal-delay-s", nominal_delay,
+                  "Rig-loop method: the actuator delay the test expects [s], in the operating interval (default: the "
+                  "compensated delay; required with adaptive)");
+  lim->add_option("--tau-max-s", rig_tau_max,
+                  "Rig-loop method: largest actuator delay searched [s] (default: the nominal delay + 3 x the "
+                  "discrete-exact tau_cr, at least 10 ms)");
 
   // locus
   std::string out_dir;
@@ -356,34 +370,43 @@ int run(int argc, char** argv) {
   if (*lim) {
     const FrameModel m = load_model_file(model_path);
     if (!std::isfinite(margin)) throw BadInput("--margin-s must be finite");
-    // The artifact (format 2) certifies the uncompensated loop behind a pure delay, and the
-    // firmware compares the measured delay against it. An actuator with dynamics tolerates less
-    // pure delay (docs/theory.md section 9.4): such a limit would not protect the loop, so none is
-    // written until the artifact carries the actuator (issue 17, format 3).
-    if (m.actuator.dynamics != rths::model::ActuatorDynamics::none) {
-      RigLoop loop;
-      loop.rates = multi_rate_loop(m, effective_dt(m, dt), rates);
-      loop.actuator = m.actuator;
-      const auto exact = run_methods(m, select_methods(std::string("discrete-exact"), 1, loop.rates.tick_s));
-      const StableDelaySet set = rig_loop_stable_delays(m.stories, loop, default_rig_tau_max(exact, 0.0));
-      char tolerated[64] = "no delay at all";
-      if (set.tau_cr_s() > 0.0) std::snprintf(tolerated, sizeof tolerated, "%.4f ms", set.tau_cr_s() * 1e3);
-      char why[800];
-      std::snprintf(why, sizeof why,
-                    "%s: [actuator] has %s dynamics, which the limit artifact (format 2) cannot carry: its tau_cr is "
-                    "for a pure delay (discrete-exact %.4f ms), but with this actuator the loop tolerates %s of pure "
-                    "delay (the rig-loop method of critical-delay). No limit is written: the artifact that carries "
-                    "the actuator is not built yet. A pure-delay limit comes from a copy of the model without "
-                    "[actuator], and it does not cover this servo",
-                    m.source.c_str(), rths::model::to_string(m.actuator.dynamics),
-                    exact.front().found ? exact.front().tau_cr_s * 1e3 : 0.0, tolerated);
-      throw BadInput(why);
+    // A compensated loop, or one behind actuator dynamics, is certified by the rig loop's stable
+    // intervals; the plain loop by the smaller pure-delay tau_cr, as before.
+    RigLoop loop;
+    loop.actuator = m.actuator;
+    if (lim->count("--actuator") > 0) {
+      if (const std::string e = parse_actuator_option("--actuator", actuator_text, loop.actuator); !e.empty()) throw BadInput(e);
+      if (m.actuator_given) std::cerr << override_note("rths-analyze", "--actuator", actuator_text);
     }
+    loop.compensation = rig_loop_compensation(compensation, lim->count("--compensated-delay-s") > 0, compensated_delay);
+    const bool rig = loop.compensation.mode != rths::control::CompensationMode::none ||
+                     loop.actuator.dynamics != rths::model::ActuatorDynamics::none;
+    if (!rig && (lim->count("--nominal-delay-s") > 0 || lim->count("--tau-max-s") > 0))
+      throw BadInput("--nominal-delay-s and --tau-max-s are for the rig-loop limit (a --compensation other than none, or "
+                     "actuator dynamics); the plain limit certifies [0, tau_cr)");
     LimitBuild b;
     try {
       if (const std::string e = check_rate_options(rates); !e.empty()) throw BadInput(e);
-      b = rates.substeps > 1 ? build_multi_rate_limit(m, multi_rate_loop(m, effective_dt(m, dt), rates), margin)
-                             : build_limit(m, effective_dt(m, dt), margin, pade_order);
+      if (rig) {
+        loop.rates = multi_rate_loop(m, effective_dt(m, dt), rates);
+        if (lim->count("--nominal-delay-s") > 0) {
+          nominal_delay = require_in_range("--nominal-delay-s", nominal_delay, kActuatorDelayRange);
+        } else if (loop.compensation.mode == rths::control::CompensationMode::adaptive) {
+          throw BadInput("--compensation adaptive needs --nominal-delay-s (the actuator delay the test expects)");
+        } else {
+          nominal_delay = loop.compensation.compensated_delay_s;
+        }
+        if (lim->count("--tau-max-s") > 0) {
+          require_in_range("--tau-max-s", rig_tau_max, kRigLoopTauMaxRange);
+        } else {
+          const auto exact = run_methods(m, select_methods(std::string("discrete-exact"), 1, loop.rates.tick_s));
+          rig_tau_max = default_rig_tau_max(exact, nominal_delay);
+        }
+        b = build_rig_loop_limit(m, loop, nominal_delay, margin, rig_tau_max);
+      } else {
+        b = rates.substeps > 1 ? build_multi_rate_limit(m, multi_rate_loop(m, effective_dt(m, dt), rates), margin)
+                               : build_limit(m, effective_dt(m, dt), margin, pade_order);
+      }
     } catch (const LimitBuildError& e) {
       throw NoAnswer(e.what());
     }
@@ -403,16 +426,20 @@ int run(int argc, char** argv) {
       throw WriteFailed(e.what());
     }
     const auto& a = b.artifact;
-    const char* method_name = a.method == rths::limit::Method::discrete_pade    ? "discrete-pade"
-                              : a.method == rths::limit::Method::discrete_exact ? "discrete-exact"
-                                                                                : "multi-rate-lifted";
     const std::string rate = a.substeps > 1 ? " x " + std::to_string(a.substeps) + " substeps, order " +
                                                   std::to_string(a.command_order) + ", latency " +
                                                   std::to_string(a.target_latency_ticks)
                                             : "";
     std::printf("limit: tau_cr = %.4f ms (%s at dt = %.6g s%s), trip at %.4f ms (margin %.4f ms), mode %d\n",
-                a.tau_cr_s * 1e3, method_name, a.dt_s, rate.c_str(), a.trip_threshold_s() * 1e3, a.margin_s * 1e3,
-                a.critical_mode);
+                a.tau_cr_s * 1e3, rths::limit::method_name(a.method), a.dt_s, rate.c_str(), a.trip_threshold_s() * 1e3,
+                a.margin_s * 1e3, a.critical_mode);
+    if (a.method == rths::limit::Method::rig_loop) {
+      std::printf("limit: compensation %s, actuator %s, nominal delay %.4f ms; stable actuator delays", compensation_name(a.compensation).c_str(),
+                  rths::model::to_string(a.actuator.dynamics), a.nominal_delay_s * 1e3);
+      for (int i = 0; i < a.interval_count; ++i)
+        std::printf("%s [%.4f, %.4f] ms", i > 0 ? "," : "", a.stable_intervals[i].lo_s * 1e3, a.stable_intervals[i].hi_s * 1e3);
+      std::printf(" (the margin inside each edge)\n");
+    }
     std::printf("wrote %s and %s\n", limit_out.c_str(), header_out.c_str());
     return kOk;
   }

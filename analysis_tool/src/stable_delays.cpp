@@ -72,7 +72,7 @@ CompensatedDelayBand stable_compensated_delays(const std::vector<model::Story>& 
   CompensatedDelayBand b;
   b.tau_a_s = tau_a_s;
   const bool adaptive = loop.compensation.mode == control::CompensationMode::adaptive;
-  b.centre_s = adaptive ? tau_a_s : loop.compensation.compensated_delay_s;
+  b.centre_s = adaptive ? tau_a_s + model::low_frequency_lag_s(loop.actuator) : loop.compensation.compensated_delay_s;
   b.tau_c_max_s = std::max(tau_c_max_s, b.centre_s);
   RigLoop at = loop;
   at.compensation.mode = control::CompensationMode::polynomial;  // adaptive at a given estimate is poly:p there

@@ -10,11 +10,12 @@
 #include <vector>
 
 #include "lifted_loop.hpp"
+#include "rths/limit/limit_artifact.hpp"
 #include "rths/model/story.hpp"
 
 namespace rths::analysis {
 
-inline constexpr const char* kRigLoopMethod = "rig-loop";
+inline constexpr const char* kRigLoopMethod = limit::method_name(limit::Method::rig_loop);
 
 struct DelayEdge {
   double tau_s = 0.0;        // where rho(Phi) crosses 1 (to 1e-9 s)
@@ -43,8 +44,9 @@ struct StableDelaySet {
 StableDelaySet rig_loop_stable_delays(const std::vector<model::Story>& stories, const RigLoop& loop, double tau_max_s);
 
 // At a given actual delay tau_a, the compensated delays tau_c that keep the loop stable: the
-// interval of tau_c around the configured one (polynomial) or around tau_a (adaptive, where
-// tau_c - tau_a is the delay estimate's error). `stable` is false, and lo = hi = that centre, when
+// interval of tau_c around the configured one (polynomial) or around what the estimator converges
+// to (adaptive: tau_a plus the actuator's lag, model::low_frequency_lag_s; tau_c less that is the
+// delay estimate's error). `stable` is false, and lo = hi = that centre, when
 // the loop is unstable there.
 struct CompensatedDelayBand {
   double tau_a_s = 0.0;

@@ -97,7 +97,7 @@ nlohmann::json compensated_band_to_json(const RigLoop& loop, const CompensatedDe
   j["rho"] = rho;
   j["omega_rad_s"] = mode.omega_rad_s;
   j["compensated_delay_band_s"] = band.stable ? nlohmann::json({band.lo_s, band.hi_s}) : nlohmann::json(nullptr);
-  j["estimate_error_band_s"] = band.stable && adaptive ? nlohmann::json({band.lo_s - band.tau_a_s, band.hi_s - band.tau_a_s})
+  j["estimate_error_band_s"] = band.stable && adaptive ? nlohmann::json({band.lo_s - band.centre_s, band.hi_s - band.centre_s})
                                                        : nlohmann::json(nullptr);
   nlohmann::json edges = nlohmann::json::array();
   if (band.lo_edge_found) edges.push_back({{"tau_c_s", band.lo_edge.tau_s}, {"omega_rad_s", band.lo_edge.omega_rad_s}, {"side", "low"}});
@@ -120,8 +120,8 @@ std::string compensated_band_table_lines(const RigLoop& loop, const CompensatedD
                 rho, band.lo_s * 1e3, band.hi_s * 1e3);
   out += line;
   if (loop.compensation.mode == control::CompensationMode::adaptive) {
-    std::snprintf(line, sizeof line, " (delay estimate error %+.4f .. %+.4f ms)", (band.lo_s - band.tau_a_s) * 1e3,
-                  (band.hi_s - band.tau_a_s) * 1e3);
+    std::snprintf(line, sizeof line, " (delay estimate error %+.4f .. %+.4f ms)", (band.lo_s - band.centre_s) * 1e3,
+                  (band.hi_s - band.centre_s) * 1e3);
     out += line;
   }
   out += "\n";

@@ -29,19 +29,21 @@ inline control::ControllerConfig bench_config() {
   return cfg;
 }
 
-// A limit artifact for the frame, made up for the benchmarks (not computed): a threshold of 1 s
-// that no estimate reaches, and the energy indicator's band at 50 rad/s (the frame's modes are
-// 5-30 Hz; the band's cost does not depend on where it is).
+// A limit artifact for the frame, made up for the benchmarks (not computed), for the loop of
+// bench_config(): the rig-loop method with adaptive compensation, one stable interval [0, 50 ms)
+// that no estimate leaves (the feedback is the command itself; the estimators stop at 60 ms), and
+// the energy indicator's band at 50 rad/s (the frame's modes are 5-30 Hz; the band's cost does
+// not depend on where it is).
 template <int N>
 limit::LimitArtifact bench_limit(const std::array<model::Story, N + 1>& stories, double dt_s, double lambda,
                                  int substeps = 1, int command_order = 3, int target_latency_ticks = 0) {
   limit::LimitArtifact a{};
   a.format_version = limit::kFormatVersion;
   a.tool_version = {{'b', 'e', 'n', 'c', 'h'}};
-  a.method = substeps > 1 ? limit::Method::multi_rate_lifted : limit::Method::discrete_exact;
+  a.method = limit::Method::rig_loop;
   a.critical_mode = 1;
   a.story_count = N + 1;
-  a.tau_cr_s = 1.0;
+  a.tau_cr_s = 0.05;
   a.omega_cr_rad_s = 50.0;
   a.dt_s = dt_s;
   a.lambda = lambda;
@@ -49,6 +51,9 @@ limit::LimitArtifact bench_limit(const std::array<model::Story, N + 1>& stories,
   a.substeps = r.substeps;
   a.command_order = r.command_order;
   a.target_latency_ticks = r.target_latency_ticks;
+  a.compensation = control::compensation_of(bench_config());
+  a.interval_count = 1;
+  a.stable_intervals[0] = {0.0, a.tau_cr_s};
   a.model_sha256 = model::model_hash(stories.data(), stories.size());
   limit::seal(a);
   return a;

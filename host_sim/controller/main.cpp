@@ -3,7 +3,7 @@
 // with SCHED_FIFO and mlockall when permitted.
 //   rths-controller MODEL.toml --can IFACE --excitation sine-sweep|FILE.csv [--scale-g G] [--dt S]
 //                   [--duration-s S] [--limit FILE] [--interlock on|off] [--compensation none|poly:N|adaptive]
-//                   [--compensated-delay-s S] [--stroke-limit-m X] [--force-limit-n X]
+//                   [--compensated-delay-s S] [--actuator A] [--stroke-limit-m X] [--force-limit-n X]
 //                   [--force-lsb-n X] [--displacement-lsb-m X] [--log FILE] [--json FILE] [--history FILE]
 //                   [--rt-priority P] [--wait-node-s S] [--deadline-s S] [--stream]
 // Sequence: configure, arm (the limit artifact is checked: integrity, model hash, dt), wait for
@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "actuator_option.hpp"
 #include "compensation_option.hpp"
 #include "controller_refusal.hpp"
 #include "rate_options.hpp"
@@ -382,6 +383,10 @@ int run(int argc, char** argv) {
   app.add_option("--interlock", interlock, "on | off")->capture_default_str();
   app.add_option("--compensation", compensation, "none | poly:N | adaptive")->capture_default_str();
   app.add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate");
+  std::string actuator_text;
+  app.add_option("--actuator", actuator_text,
+                 "none | first:T | third:T,FN,ZETA: the actuator's dynamics the controller declares (default: the "
+                 "model's [actuator]); the limit must certify it, and its lag is taken off the delay estimate");
   app.add_option("--stroke-limit-m", s.controller.envelope.stroke_m, "Stroke limit [m]")->capture_default_str();
   app.add_option("--velocity-limit-mps", s.controller.envelope.velocity_mps, "Command velocity limit [m/s]")->capture_default_str();
   app.add_option("--acceleration-limit-mps2", s.controller.envelope.acceleration_mps2, "Command acceleration limit [m/s^2]")
@@ -429,6 +434,12 @@ int run(int argc, char** argv) {
   if (app.count("--compensated-delay-s") > 0)
     analysis::require_in_range("--compensated-delay-s", comp_delay, analysis::kActuatorDelayRange);
   if (s.controller.compensation == control::CompensationMode::polynomial) s.controller.compensated_delay_s = comp_delay;
+  s.controller.actuator = s.model.actuator;
+  if (app.count("--actuator") > 0) {
+    if (const std::string e = analysis::parse_actuator_option("--actuator", actuator_text, s.controller.actuator); !e.empty())
+      throw BadInput(e);
+    if (s.model.actuator_given) std::cerr << analysis::override_note("rths-controller", "--actuator", actuator_text);
+  }
   if (const std::string e = analysis::check_rate_options(rates); !e.empty()) throw BadInput(e);
   analysis::apply_rate_options(rates, s.controller);
   if (app.count("--force-lsb-n") > 0)

@@ -155,7 +155,8 @@ RigRun BusLoop<N, R>::run(const BusLoopFaults& f) {
   const long last_tick = finish_tick + std::lround((rig_.controller.ramp_time_s + 0.05) / dt);
   const auto records = static_cast<std::size_t>(last_tick + 1);
   for (auto* v : {&out.time_s, &out.ground_accel_mps2, &out.residual_delay_s}) v->reserve(records);
-  for (auto* v : {&out.numerical_m, &out.physical_m, &out.target_m, &out.command_m, &out.measured_m, &out.force_N})
+  for (auto* v : {&out.numerical_m, &out.physical_m, &out.target_m, &out.command_m, &out.measured_m, &out.force_N,
+                  &out.actuator_delay_s})
     v->reserve(records);
 
   std::mt19937 rng(f.jitter_seed);
@@ -187,6 +188,9 @@ RigRun BusLoop<N, R>::run(const BusLoopFaults& f) {
     out.measured_m.push_back(controller_->last_input().measured_displacement_m);
     out.force_N.push_back(controller_->last_input().measured_force_N);
     out.residual_delay_s.push_back(ctl.residual_delay_s());
+    Eigen::VectorXd actuator_delay(R);
+    for (int i = 0; i < R; ++i) actuator_delay(i) = ctl.actuator_delay_s(i);
+    out.actuator_delay_s.push_back(actuator_delay);
 
     const double d = std::max(last_delivery, t + f.latency_s + (f.jitter_s > 0.0 ? jitter(rng) : 0.0));
     if (d >= t + dt) ++late_answers_;

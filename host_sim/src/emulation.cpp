@@ -35,6 +35,7 @@ Histories run_once(const EmulationRequest& req, double delay_s, double dt, doubl
   static_cast<model::Actuator&>(o.actuator) = req.actuator;
   o.duration_s = duration;
   o.controller = req.controller;
+  o.controller.actuator = req.actuator;  // the controller declares the actuator the rig has
   o.limit = req.limit ? &*req.limit : nullptr;
   o.scalar = req.scalar;
   o.ground = ground;
@@ -143,6 +144,7 @@ EmulationResult emulate(const EmulationRequest& req) {
   const int R = rig ? run.rig.actuators : 0;
   for (int j = 1; j <= R; ++j) csv << ",target" << j << "_m,command" << j << "_m,measured" << j << "_m,force" << j << "_N";
   if (rig) csv << ",residual_delay_s";
+  for (int j = 1; j <= R; ++j) csv << ",actuator_delay" << j << "_s";
   csv << "\n";
   for (std::size_t k = 0; k < run.floors.size(); ++k) {
     csv << run.t[k] << ',' << run.ag[k];
@@ -151,6 +153,7 @@ EmulationResult emulate(const EmulationRequest& req) {
       csv << ',' << run.rig.target_m[k](j) << ',' << run.rig.command_m[k](j) << ',' << run.rig.measured_m[k](j) << ','
           << run.rig.force_N[k](j);
     if (rig) csv << ',' << run.rig.residual_delay_s[k];
+    for (int j = 0; j < R; ++j) csv << ',' << run.rig.actuator_delay_s[k](j);
     csv << "\n";
   }
   res.csv = csv.str();

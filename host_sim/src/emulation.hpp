@@ -24,7 +24,8 @@ struct EmulationRequest {
   EmulationMode mode = EmulationMode::paper;
   double dt_s = 0.0;                   // 0: the model's
   double delay_s = 0.0;
-  model::Actuator actuator;           // rig and bus mode: the actuator's dynamics (the model's [actuator], or the option)
+  model::Actuator actuator;           // rig and bus mode: the actuator's dynamics (the model's [actuator], or the
+                                      // option), which the controller declares too (ControllerConfig::actuator)
   control::ControllerConfig controller{};
   std::optional<limit::LimitArtifact> limit;
   ControllerScalar scalar = ControllerScalar::float64;  // bus mode: float64 only

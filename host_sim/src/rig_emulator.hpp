@@ -50,6 +50,7 @@ struct RigRun {
   std::vector<Eigen::VectorXd> numerical_m, physical_m;  // floor displacements
   std::vector<Eigen::VectorXd> target_m, command_m, measured_m, force_N;
   std::vector<double> residual_delay_s;
+  std::vector<Eigen::VectorXd> actuator_delay_s;  // per actuator: the controller's estimate, command -> measured
   control::State final_state = control::State::idle;
   control::TripReason trip_reason = control::TripReason::none;
   double trip_time_s = -1.0;

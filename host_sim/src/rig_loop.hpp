@@ -69,6 +69,9 @@ RigRun run(const std::vector<model::Story>& stories, const RigOptions& opt) {
     out.measured_m.push_back(u);
     out.force_N.push_back(f);
     out.residual_delay_s.push_back(ctl->residual_delay_s());
+    Eigen::VectorXd actuator_delay(R);
+    for (int i = 0; i < R; ++i) actuator_delay(i) = ctl->actuator_delay_s(i);
+    out.actuator_delay_s.push_back(actuator_delay);
 
     act.command(t, o.command_m);
     const double h = opt.dt_s / opt.specimen_rk4_steps;

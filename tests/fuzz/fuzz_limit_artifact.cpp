@@ -41,13 +41,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   RTHS_FUZZ_CHECK(a.rates() == b.rates());
   RTHS_FUZZ_CHECK(rths::limit::compute_integrity(a) == rths::limit::compute_integrity(b));
 
-  const rths::limit::ArmCheck check = rths::limit::check_for_arming(a, a.model_sha256, a.dt_s, a.lambda, a.rates());
+  const rths::limit::ArmCheck check = rths::limit::check_for_arming(a, a.model_sha256, a.dt_s, a.lambda, a.setup());
   RTHS_FUZZ_CHECK(rths::limit::describe(check) != nullptr);
   // Arming may succeed only for an artifact whose digest is right and whose values make sense.
   if (check == rths::limit::ArmCheck::ok) {
     RTHS_FUZZ_CHECK(rths::limit::compute_integrity(a) == a.integrity_sha256);
     RTHS_FUZZ_CHECK(a.tau_cr_s > 0.0 && a.margin_s >= 0.0 && a.margin_s < a.tau_cr_s && a.dt_s > 0.0);
     RTHS_FUZZ_CHECK(a.substeps >= 1 && a.target_latency_ticks < a.substeps);
+    RTHS_FUZZ_CHECK(rths::limit::interval_holding(a, a.nominal_delay_s) >= 0);
   }
   return 0;
 }

@@ -28,9 +28,13 @@ EXPECTED = {
     "velocity": ("TRIPPED", "velocity_limit"),
     "acceleration": ("TRIPPED", "acceleration_limit"),
     "chatter": ("TRIPPED", "instability"),
-    "chatter_interlock": ("TRIPPED", "instability"),
     "chatter16": ("TRIPPED", "instability"),
+    "poly1_interlock": ("COMPLETED", None),
+    "poly1_ramp": ("TRIPPED", "delay_limit"),
 }
+# poly1_ramp: the actuator delay ramps 8 -> 20 ms over 0.5-2.0 s of the node's run; the limit's
+# upper trip edge (13.5767 - 1 ms) is crossed at 0.5 + 1.5 (12.5767 - 8) / 12 = 1.07 s.
+RAMP_EDGE_CROSSED_S = 0.5 + 1.5 * (12.5767 - 8.0) / 12.0
 # The controller's command envelope at its defaults (firmware command_envelope.hpp), the
 # velocity and acceleration cases' own limits, the tick, and the no-delay peak of the floor the command drives
 # (paper mode, El Centro 0.5 g: rths-sim emulate examples/paper_2dof.toml --mode paper --delay-s 0
@@ -73,6 +77,19 @@ def main():
         check = Checks(prefix="  ", context=f"{case}: ")
 
         print(f"{case}:")
+        if case == "arm_refused":
+            # poly:3 at 8 ms with the uncompensated loop's limit: refused before the bus is opened.
+            with open(f"{a.out}/{case}.controller.rc") as f:
+                rc = int(f.read())
+            with open(f"{a.out}/{case}.controller.out") as f:
+                said = f.read().strip()
+            print(f"  rths-controller exit {rc}: {said}")
+            check(rc == 3 and "refused to arm" in said and "different delay compensation" in said,
+                  "a poly:3 controller refused to arm with the uncompensated loop's limit (exit 3)")
+            check(not os.path.exists(f"{a.out}/{case}.controller.log") and not os.path.exists(f"{a.out}/{case}.controller.json"),
+                  "nothing was sent or logged")
+            failures += check.failures
+            continue
         try:
             with open(f"{a.out}/{case}.controller.json") as f:
                 ctl = json.load(f)
@@ -137,10 +154,16 @@ def main():
             check_envelope(check, case, a.out)
         elif case in ("velocity", "acceleration"):
             check_envelope(check, case, a.out)
-        elif case in ("chatter", "chatter_interlock", "chatter16"):
+        elif case == "poly1_ramp":
             t = ctl.get("trip_time_s") or 0.0
             c = check_envelope(check, case, a.out)
-            what = "poly:2 for 16 ms" if case == "chatter16" else "poly:3 for 8 ms" + (", interlock on" if case == "chatter_interlock" else "")
+            check(RAMP_EDGE_CROSSED_S - 0.1 <= t <= RAMP_EDGE_CROSSED_S + 0.5 and max(map(abs, c)) <= 1.5 * NO_DELAY_PEAK_M,
+                  f"the delay ramp out of the stable interval tripped at {t:.3f} s (trip edge crossed at {RAMP_EDGE_CROSSED_S:.3f} s), "
+                  f"|command| <= {max(map(abs, c)):.3g} m <= 1.5 x the no-delay peak")
+        elif case in ("chatter", "chatter16"):
+            t = ctl.get("trip_time_s") or 0.0
+            c = check_envelope(check, case, a.out)
+            what = "poly:2 for 16 ms" if case == "chatter16" else "poly:3 for 8 ms"
             check(t < 0.5 and max(map(abs, c)) <= 1.5 * NO_DELAY_PEAK_M,
                   f"over-compensation ({what}) tripped at {t:.4f} s, |command| <= {max(map(abs, c)):.3g} m <= 1.5 x the no-delay peak")
 

@@ -32,11 +32,19 @@ cases=(
   "velocity|0.002||--velocity-limit-mps 0.3"
   "acceleration|0.002||--acceleration-limit-mps2 2"
   "chatter|0.008||--compensation poly:3 --compensated-delay-s 0.008"
-  "chatter_interlock|0.008||--compensation poly:3 --compensated-delay-s 0.008 --interlock on --limit \$RTHS_HIL_FILES/limit.json"
+  "arm_refused|0.008||--compensation poly:3 --compensated-delay-s 0.008 --interlock on --limit \$RTHS_HIL_FILES/limit.json"
   "chatter16|0.016||--compensation poly:2 --compensated-delay-s 0.016"
+  "poly1_interlock|0.008||--compensation poly:1 --compensated-delay-s 0.008 --interlock on --limit \$RTHS_HIL_FILES/limit_poly1.json"
+  "poly1_ramp|0.008|--ramp 0.020,0.5,2.0|--compensation poly:1 --compensated-delay-s 0.008 --interlock on --limit \$RTHS_HIL_FILES/limit_poly1.json"
 )
-# The paper's limit at this tick with a 1 ms margin, for the case with the interlock on.
+# The paper's limit at this tick with a 1 ms margin, for the case with the interlock on: a limit of
+# the uncompensated loop, which a poly:3 controller may not arm with (no limit certifies poly:3 at
+# 8 ms: it is unstable there). That controller exits before it opens the bus, so no node runs.
 "$bin/analysis_tool/rths-analyze" limit "$model" --dt "$dt" --margin-s 0.001 --out "$work/limit.json" >/dev/null
+# The poly:1 loop at 8 ms, certified (stable actuator delays 1.70-13.58 ms): it arms and runs, and a
+# delay ramp out of the interval trips on the actuator delay estimate.
+"$bin/analysis_tool/rths-analyze" limit "$model" --dt "$dt" --margin-s 0.001 --compensation poly:1 \
+  --compensated-delay-s 0.008 --out "$work/limit_poly1.json" >/dev/null
 
 {
   echo 'set -e'
@@ -44,6 +52,17 @@ cases=(
   for c in "${cases[@]}"; do
     IFS='|' read -r name delay faults controller_options <<<"$c"
     case "$controller_options" in *--interlock*) ;; *) controller_options="--interlock off $controller_options" ;; esac
+    if [ "$name" = arm_refused ]; then
+      cat <<GUEST
+set +e
+rths-controller \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
+  --dt $dt --duration-s 2.5 ${scale[*]} $controller_options \
+  --log \$RTHS_HIL_OUT/$name.controller.log --json \$RTHS_HIL_OUT/$name.controller.json > \$RTHS_HIL_OUT/$name.controller.out 2>&1
+echo \$? > \$RTHS_HIL_OUT/$name.controller.rc
+set -e
+GUEST
+      continue
+    fi
     cat <<GUEST
 rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/elcentro.csv --scale-g 0.5 \
   --delay-s $delay --dt $dt ${scale[*]} $faults \
@@ -71,7 +90,7 @@ GUEST
   echo 'exit 0'
 } > "$work/guest.sh"
 
-hil_vm --timeout 900 --mem 1024 -- "$(command -v cansend)" "$work/limit.json"
+hil_vm --timeout 900 --mem 1024 -- "$(command -v cansend)" "$work/limit.json" "$work/limit_poly1.json"
 names=()
 for c in "${cases[@]}"; do names+=("${c%%|*}"); done
 /usr/bin/python3 "$here/check_fault_matrix_hil.py" --out "$work/vm/files" "${names[@]}" | tee "$work/result.txt"

@@ -17,11 +17,6 @@ using rths::limit::ArmCheck;
 using rths::limit::LimitArtifact;
 using rths::limit::Method;
 
-using rths::crypto::Sha256Digest;
-using rths::limit::ArmCheck;
-using rths::limit::LimitArtifact;
-using rths::limit::Method;
-
 inline constexpr double kDt = 1.0 / 1024.0;
 inline constexpr double kLambda = 4.0;
 
@@ -52,6 +47,8 @@ inline LimitArtifact unsealed_artifact() {
   a.dt_s = kDt;
   a.lambda = kLambda;
   a.substeps = 1;
+  a.interval_count = 1;
+  a.stable_intervals[0] = {0.0, a.tau_cr_s};  // what a pure-delay method certifies
   a.model_sha256 = reference_model_hash();
   return a;
 }
@@ -77,6 +74,35 @@ inline std::string hex_of(const Sha256Digest& d) {
   return text;
 }
 
+inline bool same_interval_bits(const LimitArtifact& x, const LimitArtifact& y) {
+  for (std::size_t i = 0; i < x.stable_intervals.size(); ++i)
+    if (bits(x.stable_intervals[i].lo_s) != bits(y.stable_intervals[i].lo_s) ||
+        bits(x.stable_intervals[i].hi_s) != bits(y.stable_intervals[i].hi_s))
+      return false;
+  return true;
+}
+
+// A rig-loop artifact: poly:1 at 8 ms behind a 5 ms first-order servo, two stable intervals, the
+// nominal delay in the second. Sealed.
+inline LimitArtifact rig_loop_artifact() {
+  LimitArtifact a = unsealed_artifact();
+  a.method = Method::rig_loop;
+  a.pade_order = 0;
+  a.compensation = {rths::model::CompensationMode::polynomial, 1, 0.008};
+  a.actuator = {rths::model::ActuatorDynamics::first_order, 0.005, 0.0, 0.7};
+  a.nominal_delay_s = 0.008;
+  a.interval_count = 2;
+  a.stable_intervals[0] = {0.0, 0.001};
+  a.stable_intervals[1] = {0.003, 0.0123};
+  a.tau_cr_s = 0.0123;
+  rths::limit::seal(a);
+  return a;
+}
+inline rths::limit::LoopSetup rig_loop_setup() {
+  const LimitArtifact a = rig_loop_artifact();
+  return {a.rates(), a.compensation, a.actuator};
+}
+
 // Every field, doubles by their bits.
 inline bool same_bits(const LimitArtifact& x, const LimitArtifact& y) {
   return x.format_version == y.format_version && x.tool_version == y.tool_version &&
@@ -84,8 +110,14 @@ inline bool same_bits(const LimitArtifact& x, const LimitArtifact& y) {
          x.critical_mode == y.critical_mode && x.story_count == y.story_count &&
          bits(x.tau_cr_s) == bits(y.tau_cr_s) && bits(x.omega_cr_rad_s) == bits(y.omega_cr_rad_s) &&
          bits(x.margin_s) == bits(y.margin_s) && bits(x.dt_s) == bits(y.dt_s) &&
-         bits(x.lambda) == bits(y.lambda) && x.rates() == y.rates() && x.model_sha256 == y.model_sha256 &&
-         x.integrity_sha256 == y.integrity_sha256;
+         bits(x.lambda) == bits(y.lambda) && x.rates() == y.rates() && x.compensation.mode == y.compensation.mode &&
+         x.compensation.order == y.compensation.order &&
+         bits(x.compensation.compensated_delay_s) == bits(y.compensation.compensated_delay_s) &&
+         x.actuator.dynamics == y.actuator.dynamics && bits(x.actuator.time_constant_s) == bits(y.actuator.time_constant_s) &&
+         bits(x.actuator.natural_frequency_hz) == bits(y.actuator.natural_frequency_hz) &&
+         bits(x.actuator.damping_ratio) == bits(y.actuator.damping_ratio) &&
+         bits(x.nominal_delay_s) == bits(y.nominal_delay_s) && x.interval_count == y.interval_count &&
+         same_interval_bits(x, y) && x.model_sha256 == y.model_sha256 && x.integrity_sha256 == y.integrity_sha256;
 }
 
 // The five doubles, addressable so a test can loop over them.

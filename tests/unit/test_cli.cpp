@@ -836,18 +836,88 @@ TEST(Cli, ChartWritesOneGridPerOrderAgreeingWithTheStableIntervals) {
   }
 }
 
-// limit on a model whose [actuator] has dynamics: the artifact (format 2) certifies a pure delay,
-// and a servo lag lowers the delay the loop tolerates, so no limit is written (exit 2, the rig-loop
-// figure named).
-TEST(Cli, LimitRefusesAModelWithActuatorDynamics) {
+// The limit of a model whose [actuator] has dynamics: the rig loop's stable pure delays, behind
+// that servo (format 3). A 5 ms lag cuts the paper model's 6.22 ms to 1.41 ms; a controller that
+// declares no dynamics may not arm with it.
+TEST(Cli, LimitOfAModelWithActuatorDynamicsCertifiesTheRigLoop) {
   rths::test::TempDir models;
   const std::string model = models.write(
       "servo.toml", read_file(kPaper) + "\n[actuator]\ndynamics = \"first-order\"\ntime_constant_s = 0.005\n");
   const std::string out = models.file("limit.json");
-  const Run r = tool({"limit", model, "--dt", "0.00048828125", "--margin-s", "0.001", "--out", out});
-  CHECK_EXIT(2, r);
-  STRCMP_CONTAINS("[actuator] has first-order dynamics, which the limit artifact (format 2) cannot carry", r.err.c_str());
-  STRCMP_CONTAINS("discrete-exact 6.2186 ms), but with this actuator the loop tolerates 1.4120 ms", r.err.c_str());
+  const Run r = tool({"limit", model, "--dt", "0.00048828125", "--margin-s", "0.0005", "--out", out});
+  CHECK_EXIT(0, r);
+  STRCMP_CONTAINS("limit: tau_cr = 1.4120 ms (rig-loop at dt = 0.000488281 s), trip at 0.9120 ms", r.out.c_str());
+  STRCMP_CONTAINS("compensation none, actuator first-order, nominal delay 0.0000 ms; stable actuator delays [0.0000, 1.4120] ms",
+                  r.out.c_str());
+  const json j = parse_json(read_file(out));
+  STRCMP_EQUAL("rig-loop", j.at("method").get<std::string>().c_str());
+  CHECK_EQUAL(0.005, j.at("actuator").at("time_constant_s").get<double>());
+  const rths::limit::LimitArtifact a = rths::analysis::read_limit_file(out);
+  const rths::analysis::FrameModel m = rths::analysis::load_model_file(model);
+  const auto hash = rths::model::model_hash(m.stories.data(), m.stories.size());
+  rths::limit::LoopSetup setup;
+  setup.actuator = m.actuator;
+  CHECK_TRUE(rths::limit::check_for_arming(a, hash, 1 / 2048.0, 4.0, setup) == rths::limit::ArmCheck::ok);
+  CHECK_TRUE(rths::limit::check_for_arming(a, hash, 1 / 2048.0, 4.0) == rths::limit::ArmCheck::actuator_mismatch);
+  // --actuator overrides the table, and says so.
+  const Run none = tool({"limit", model, "--dt", "0.00048828125", "--margin-s", "0.0005", "--out", out, "--actuator", "none"});
+  CHECK_EXIT(0, none);
+  STRCMP_CONTAINS("--actuator none overrides", none.err.c_str());
+  STRCMP_CONTAINS("(discrete-", none.out.c_str());  // the pure-delay limit
+}
+
+// limit --compensation poly:N: the stable actuator delays of the compensated loop (issue 17: the
+// residual delay of a compensated loop says nothing of its stability).
+TEST(Cli, LimitWithCompensationHoldsTheStableIntervalsAroundTheNominalDelay) {
+  const std::string out = dir + "/poly1/limit.json";
+  const Run r = tool({"limit", kPaper, "--dt", "0.00048828125", "--margin-s", "0.001", "--out", out, "--compensation",
+                      "poly:1", "--compensated-delay-s", "0.008"});
+  CHECK_EXIT(0, r);
+  STRCMP_CONTAINS("limit: tau_cr = 13.5767 ms (rig-loop at dt = 0.000488281 s), trip at 12.5767 ms (margin 1.0000 ms)", r.out.c_str());
+  STRCMP_CONTAINS("compensation poly:1, actuator none, nominal delay 8.0000 ms; stable actuator delays [1.7028, 13.5767] ms",
+                  r.out.c_str());
+  const rths::limit::LimitArtifact a = rths::analysis::read_limit_file(out);
+  LONGS_EQUAL(1, a.interval_count);
+  DOUBLES_EQUAL(1.7028e-3, a.stable_intervals[0].lo_s, 1e-7);
+  CHECK_EQUAL(0.008, a.nominal_delay_s);
+  CHECK_TRUE(a.compensation.mode == rths::model::CompensationMode::polynomial);
+  LONGS_EQUAL(1, a.compensation.order);
+  const rths::analysis::FrameModel m = rths::analysis::load_model_file(kPaper);
+  const auto hash = rths::model::model_hash(m.stories.data(), m.stories.size());
+  rths::limit::LoopSetup setup;
+  setup.compensation = {rths::model::CompensationMode::polynomial, 1, 0.008};
+  CHECK_TRUE(rths::limit::check_for_arming(a, hash, 1 / 2048.0, 4.0, setup) == rths::limit::ArmCheck::ok);
+  setup.compensation.order = 2;
+  CHECK_TRUE(rths::limit::check_for_arming(a, hash, 1 / 2048.0, 4.0, setup) == rths::limit::ArmCheck::compensation_mismatch);
+  // The margin must leave the nominal delay inside the operating interval.
+  const Run wide = tool({"limit", kPaper, "--dt", "0.00048828125", "--margin-s", "0.007", "--out", out, "--compensation",
+                         "poly:1", "--compensated-delay-s", "0.008"});
+  CHECK_EXIT(2, wide);
+  STRCMP_CONTAINS("--margin-s must be >= 0 and leave the nominal delay 8.0000 ms inside the operating interval [1.7028, "
+                  "13.5767] ms shrunk by it (got 7.0000 ms)",
+                  wide.err.c_str());
+}
+
+// poly:3 at 8 ms chatters on the paper model (docs/theory.md 9.3): no limit for it, and nothing written.
+TEST(Cli, LimitRefusesACompensationThatIsUnstableAtTheNominalDelay) {
+  const std::string out = dir + "/poly3/limit.json";
+  const Run r = tool({"limit", kPaper, "--dt", "0.00048828125", "--margin-s", "0.001", "--out", out, "--compensation",
+                      "poly:3", "--compensated-delay-s", "0.008"});
+  CHECK_EXIT(4, r);
+  STRCMP_CONTAINS("the loop (compensation poly:3, actuator none) is unstable at the nominal delay 8.0000 ms: its stable "
+                  "actuator delays up to 26.6557 ms are none",
+                  r.err.c_str());
   CHECK_FALSE(fs::exists(out));
-  CHECK_FALSE(fs::exists(models.file("limit.hpp")));
+  // Adaptive needs the delay it expects; the plain limit takes no nominal delay.
+  const Run adaptive = tool({"limit", kPaper, "--margin-s", "0.001", "--out", out, "--compensation", "adaptive"});
+  CHECK_EXIT(2, adaptive);
+  STRCMP_CONTAINS("--compensation adaptive needs --nominal-delay-s", adaptive.err.c_str());
+  const Run plain = tool({"limit", kPaper, "--margin-s", "0.001", "--out", out, "--nominal-delay-s", "0.002"});
+  CHECK_EXIT(2, plain);
+  STRCMP_CONTAINS("--nominal-delay-s and --tau-max-s are for the rig-loop limit", plain.err.c_str());
+  const Run range = tool({"limit", kPaper, "--margin-s", "0.001", "--out", out, "--compensation", "adaptive",
+                          "--nominal-delay-s", "-0.001"});
+  CHECK_EXIT(2, range);
+  STRCMP_CONTAINS("--nominal-delay-s must be in", range.err.c_str());
+  CHECK_FALSE(fs::exists(out));
 }

@@ -5,6 +5,8 @@
 #include <iterator>
 #include <limits>
 #include <string>
+#include <cstring>
+#include <utility>
 
 #include "limit_artifact_samples.hpp"
 
@@ -31,17 +33,25 @@ TEST(LimitArtifact, IsConstexprAggregate) {
                                .substeps = 1,
                                .command_order = 0,
                                .target_latency_ticks = 0,
+                               .compensation = {},
+                               .actuator = {},
+                               .nominal_delay_s = 0.0,
+                               .interval_count = 1,
+                               .stable_intervals = {{{0.0, 0.5}}},
                                .model_sha256 = {},
                                .integrity_sha256 = {}};
   static_assert(a.trip_threshold_s() == 0.375);
+  static_assert(rths::limit::interval_holding(a, 0.374) == 0 && rths::limit::interval_holding(a, 0.375) == -1);
   CHECK_EQUAL(0.375, a.trip_threshold_s());
 }
 
 TEST(LimitArtifact, KnownIntegrityDigest) {
-  // python3: hashlib.sha256(b"rths-limit-v2" + struct.pack("<I", 2) + b"0.1.0".ljust(16, b"\0")
+  // python3: hashlib.sha256(b"rths-limit-v3" + struct.pack("<I", 3) + b"0.1.0".ljust(16, b"\0")
   //   + struct.pack("<BBHI", 1, 2, 1, 3) + struct.pack("<ddddd", 0.0123, 37.5, 0.002, 1/1024, 4.0)
-  //   + struct.pack("<HBB", 1, 0, 0) + model_digest).hexdigest()
-  STRCMP_EQUAL("edc33a33ae30e49ca552c99ed8c18b203273e119272332c14281cb130aba88bf",
+  //   + struct.pack("<HBB", 1, 0, 0) + struct.pack("<BId", 0, 0, 0.0) + struct.pack("<Bddd", 0, 0.0, 0.0, 0.7)
+  //   + struct.pack("<dB", 0.0, 1) + struct.pack("<dd", 0.0, 0.0123) + bytes(16 * 7) + model_digest).hexdigest()
+  // (292 bytes; model_digest: ModelHash.KnownDigest's)
+  STRCMP_EQUAL("31373bcad21c0208b00525ea2ff524942af3fe10bcec8f99f49b72268129cda7",
                hex_of(rths::limit::compute_integrity(unsealed_artifact())).c_str());
 }
 
@@ -58,7 +68,7 @@ TEST(LimitArtifact, UnsealedIsIntegrityMismatch) {
 }
 
 TEST(LimitArtifact, BadFormatVersion) {
-  for (std::uint32_t v : {0u, 1u, 3u, 0xffffffffu}) {
+  for (std::uint32_t v : {0u, 1u, 2u, 4u, 0xffffffffu}) {
     LimitArtifact a = unsealed_artifact();
     a.format_version = v;
     rths::limit::seal(a);
@@ -101,6 +111,19 @@ TEST(LimitArtifact, EveryOtherFieldIsCoveredByIntegrity) {
   CHECK_TRUE(tampered([](LimitArtifact& a) { a.pade_order = 3; }));
   CHECK_TRUE(tampered([](LimitArtifact& a) { a.critical_mode = 0x0101; }));  // high byte too
   CHECK_TRUE(tampered([](LimitArtifact& a) { a.story_count ^= 0x01000000u; }));
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.compensation.mode = rths::model::CompensationMode::adaptive; }));
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.compensation.order = 0x100; }));  // above the low byte too
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.compensation.compensated_delay_s = 1e-300; }));
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.actuator.dynamics = rths::model::ActuatorDynamics::first_order; }));
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.actuator.time_constant_s = 1e-300; }));
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.actuator.natural_frequency_hz = 1e-300; }));
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.actuator.damping_ratio = 0.69; }));
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.nominal_delay_s = 1e-300; }));
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.interval_count = 2; }));
+  for (std::size_t i = 0; i < rths::limit::kMaxStableIntervals; ++i) {
+    CHECK_TRUE(tampered([i](LimitArtifact& a) { a.stable_intervals[i].lo_s = with_bit_flipped(a.stable_intervals[i].lo_s, 3); }));
+    CHECK_TRUE(tampered([i](LimitArtifact& a) { a.stable_intervals[i].hi_s = with_bit_flipped(a.stable_intervals[i].hi_s, 3); }));
+  }
 }
 
 TEST(LimitArtifact, BadValues) {
@@ -139,6 +162,136 @@ TEST(LimitArtifact, BadValues) {
   CHECK_TRUE(rejected([](LimitArtifact& a) { a.critical_mode = static_cast<std::uint16_t>(a.story_count + 1); }));
   CHECK_FALSE(rejected([](LimitArtifact& a) { a.critical_mode = 0; }));  // a delay-created pole
   CHECK_TRUE(rejected([](LimitArtifact& a) { a.tool_version.fill('9'); }));  // no NUL
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.method = static_cast<Method>(5); }));
+}
+
+TEST(LimitArtifact, BadValuesOfTheLoopAndTheIntervals) {
+  using rths::model::ActuatorDynamics;
+  using rths::model::CompensationMode;
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  // On the rig-loop sample (two intervals, nominal in the second); sealed after the change.
+  const auto rejected = [](auto change) {
+    LimitArtifact a = rig_loop_artifact();
+    change(a);
+    rths::limit::seal(a);
+    return rths::limit::check_for_arming(a, reference_model_hash(), kDt, kLambda, rig_loop_setup()) == ArmCheck::bad_values;
+  };
+  CHECK_FALSE(rejected([](LimitArtifact&) {}));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.interval_count = 0; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.interval_count = rths::limit::kMaxStableIntervals + 1; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.interval_count = 3; }));  // the third is {0, 0}
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.stable_intervals[5] = {0.02, 0.03}; }));  // unused, not zero
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.stable_intervals[5].lo_s = -0.0; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.stable_intervals[0] = {0.0, 0.004}; }));  // overlaps the second
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.stable_intervals[0] = {0.0, 0.003}; }));  // touches it
+  CHECK_TRUE(rejected([](LimitArtifact& a) { std::swap(a.stable_intervals[0], a.stable_intervals[1]); }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.stable_intervals[0] = {-0.001, 0.001}; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.stable_intervals[0] = {0.001, 0.001}; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.stable_intervals[1].hi_s = nan; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.tau_cr_s = 0.012; }));  // no interval ends there
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.nominal_delay_s = -0.001; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.nominal_delay_s = nan; }));
+  // The compensation: normalised, known, in range.
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.compensation.mode = static_cast<CompensationMode>(3); }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.compensation.order = 4; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.compensation.order = -1; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.compensation.compensated_delay_s = -0.008; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.compensation = {CompensationMode::adaptive, 2, 0.008}; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.compensation = {CompensationMode::none, 2, 0.0}; }));
+  CHECK_FALSE(rejected([](LimitArtifact& a) { a.compensation = {CompensationMode::adaptive, 2, 0.0}; }));
+  // The actuator: known dynamics with the values it uses.
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.actuator.dynamics = static_cast<ActuatorDynamics>(3); }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.actuator.time_constant_s = 0.0; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.actuator.dynamics = ActuatorDynamics::third_order; }));  // no fn
+  // Only the rig-loop method certifies compensation or dynamics, and a pure-delay method only [0, tau_cr).
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.method = Method::discrete_exact; }));
+  CHECK_TRUE(rejected([](LimitArtifact& a) { a.method = Method::multi_rate_lifted; }));
+  const auto plain_rejected = [](auto change) {
+    LimitArtifact a = unsealed_artifact();
+    change(a);
+    rths::limit::seal(a);
+    return arm(a) == ArmCheck::bad_values;
+  };
+  CHECK_TRUE(plain_rejected([](LimitArtifact& a) { a.compensation = {CompensationMode::polynomial, 1, 0.008}; }));
+  CHECK_TRUE(plain_rejected([](LimitArtifact& a) { a.actuator = {ActuatorDynamics::first_order, 0.005, 0.0, 0.7}; }));
+  CHECK_TRUE(plain_rejected([](LimitArtifact& a) { a.nominal_delay_s = 0.001; }));
+  CHECK_TRUE(plain_rejected([](LimitArtifact& a) { a.stable_intervals[0].lo_s = 0.001; }));
+  CHECK_TRUE(plain_rejected([](LimitArtifact& a) {
+    a.interval_count = 2;
+    a.stable_intervals[0].hi_s = 0.001;
+    a.stable_intervals[1] = {0.002, a.tau_cr_s};
+  }));
+}
+
+TEST(LimitArtifact, ArmingRefusesANominalDelayOutsideTheOperatingInterval) {
+  const auto check = [](double nominal, double margin) {
+    LimitArtifact a = rig_loop_artifact();  // stable (0, 1] and [3, 12.3] ms, tau_cr the second's top
+    a.nominal_delay_s = nominal;
+    a.margin_s = margin;
+    rths::limit::seal(a);
+    return rths::limit::check_for_arming(a, reference_model_hash(), kDt, kLambda, rig_loop_setup());
+  };
+  CHECK_TRUE(check(0.008, 0.002) == ArmCheck::ok);
+  CHECK_TRUE(check(0.002, 0.0) == ArmCheck::unstable_at_nominal);     // in the unstable gap
+  CHECK_TRUE(check(0.0005, 0.0) == ArmCheck::unstable_at_nominal);    // stable, but not below tau_cr's edge
+  CHECK_TRUE(check(0.0045, 0.002) == ArmCheck::unstable_at_nominal);  // within the margin of the lower edge
+  CHECK_TRUE(check(0.0104, 0.002) == ArmCheck::unstable_at_nominal);  // within the margin of the upper edge
+  CHECK_TRUE(check(0.0051, 0.002) == ArmCheck::ok);
+  CHECK_TRUE(check(0.0102, 0.002) == ArmCheck::ok);
+  CHECK_TRUE(check(0.013, 0.0) == ArmCheck::unstable_at_nominal);     // above every interval
+}
+
+TEST(LimitArtifact, ArmingRefusesAnotherCompensationOrActuator) {
+  using rths::model::ActuatorDynamics;
+  using rths::model::CompensationMode;
+  const LimitArtifact a = rig_loop_artifact();  // poly:1 at 8 ms, first order 5 ms
+  const auto check = [&](auto change) {
+    rths::limit::LoopSetup s = rig_loop_setup();
+    change(s);
+    return rths::limit::check_for_arming(a, reference_model_hash(), kDt, kLambda, s);
+  };
+  CHECK_TRUE(check([](rths::limit::LoopSetup&) {}) == ArmCheck::ok);
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) { s.compensation.order = 3; }) == ArmCheck::compensation_mismatch);
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) { s.compensation.compensated_delay_s = std::nextafter(0.008, 1.0); }) ==
+             ArmCheck::compensation_mismatch);
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) { s.compensation.mode = CompensationMode::adaptive; }) ==
+             ArmCheck::compensation_mismatch);
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) { s.compensation = {}; }) == ArmCheck::compensation_mismatch);
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) { s.actuator.time_constant_s = 0.006; }) == ArmCheck::actuator_mismatch);
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) { s.actuator = {}; }) == ArmCheck::actuator_mismatch);
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) { s.actuator.dynamics = ActuatorDynamics::third_order; }) ==
+             ArmCheck::actuator_mismatch);
+  // The fields a dynamics does not use are not compared.
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) { s.actuator.damping_ratio = 0.2; }) == ArmCheck::ok);
+  // The rates are checked before the compensation, the compensation before the actuator.
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) {
+               s.rates.substeps = 2;
+               s.compensation = {};
+               s.actuator = {};
+             }) == ArmCheck::rate_mismatch);
+  CHECK_TRUE(check([](rths::limit::LoopSetup& s) {
+               s.compensation = {};
+               s.actuator = {};
+             }) == ArmCheck::compensation_mismatch);
+  // A plain limit (no compensation, no dynamics) refuses a compensated controller: poly:3 at 8 ms
+  // is unstable on the paper model (docs/theory.md 9.3) whatever its residual delay reads.
+  rths::limit::LoopSetup poly3;
+  poly3.compensation = {CompensationMode::polynomial, 3, 0.008};
+  CHECK_TRUE(rths::limit::check_for_arming(valid_artifact(), reference_model_hash(), kDt, kLambda, poly3) ==
+             ArmCheck::compensation_mismatch);
+}
+
+TEST(LimitArtifact, IntervalHoldingAppliesTheMarginInsideEachEdge) {
+  const LimitArtifact a = rig_loop_artifact();  // margin 2 ms; (0, 1] and [3, 12.3] ms
+  LONGS_EQUAL(-1, rths::limit::interval_holding(a, 0.0005));   // the first is narrower than its margin: gone
+  LONGS_EQUAL(-1, rths::limit::interval_holding(a, 0.005));    // 3 + 2 ms: on the edge
+  LONGS_EQUAL(1, rths::limit::interval_holding(a, 0.00501));
+  LONGS_EQUAL(1, rths::limit::interval_holding(a, 0.01029));
+  LONGS_EQUAL(-1, rths::limit::interval_holding(a, 0.0103));   // 12.3 - 2 ms
+  LimitArtifact b = valid_artifact();  // [0, 12.3] ms, margin 2 ms: no lower side from 0
+  LONGS_EQUAL(0, rths::limit::interval_holding(b, 0.0));
+  LONGS_EQUAL(0, rths::limit::interval_holding(b, -0.004));    // an estimate less its lag may read below 0
+  LONGS_EQUAL(-1, rths::limit::interval_holding(b, 0.0103));
 }
 
 TEST(LimitArtifact, EdgeValuesThatAreAccepted) {
@@ -244,7 +397,11 @@ TEST(LimitArtifact, DescribeGivesADistinctSentenceForEachResult) {
                           ArmCheck::bad_values,
                           ArmCheck::model_hash_mismatch,
                           ArmCheck::dt_mismatch,
-                          ArmCheck::lambda_mismatch};
+                          ArmCheck::lambda_mismatch,
+                          ArmCheck::rate_mismatch,
+                          ArmCheck::unstable_at_nominal,
+                          ArmCheck::compensation_mismatch,
+                          ArmCheck::actuator_mismatch};
   for (std::size_t i = 0; i < std::size(all); ++i) {
     const char* text = rths::limit::describe(all[i]);
     CHECK_TRUE(text != nullptr);

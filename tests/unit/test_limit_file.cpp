@@ -32,6 +32,7 @@ const char* const kRequiredKeys[] = {
     "format_version", "tool_version",   "method", "pade_order", "critical_mode",
     "story_count",    "tau_cr_s",       "omega_cr_rad_s", "margin_s", "dt_s",
     "lambda",         "substeps",       "command_order",  "target_latency_ticks",
+    "compensation",   "actuator",       "nominal_delay_s", "stable_delay_intervals_s",
     "model_sha256",   "integrity_sha256"};
 
 nlohmann::json sample_provenance() {
@@ -393,27 +394,29 @@ TEST(LimitFile, HeaderCommentCannotBeBrokenByTheModelName) {
   CHECK_TRUE(contains(header, "evil?int x = 1;\\\""));  // quoted: no line splice
 }
 
-TEST(LimitFile, GeneratedHeaderCompilesAndEqualsTheOriginal) {
+// Writes the header of `a`, and a probe with static_asserts on every field whose expected values
+// are written independently of the generator (integers in decimal, doubles as their bit
+// patterns); compiles it with the firmware's flags. The compiler's exit status.
+namespace {
+int compile_header_probe(const LimitArtifact& a, const std::string& method_literal) {
   const TempDir dir;
-  const LimitArtifact a = valid_artifact();
-  CHECK_TRUE(arm(a) == ArmCheck::ok);
   rths::analysis::write_file_atomically(dir.file("limit_generated.hpp"),
                                         rths::analysis::limit_to_header(a, "reference model"));
-
-  // static_asserts on every field, with expected values written independently of the
-  // generator: integers in decimal, doubles as their bit patterns.
   std::string probe =
       "#include <bit>\n#include <cstdint>\n#include \"limit_generated.hpp\"\n"
       "constexpr const auto& k = rths::generated::kLimitArtifact;\n";
   const auto expect = [&probe](const std::string& condition) {
     probe += "static_assert(" + condition + ");\n";
   };
+  const auto expect_bits = [&](const std::string& name, double value) {
+    expect("std::bit_cast<std::uint64_t>(k." + name + ") == " + std::to_string(bits(value)) + "ull");
+  };
   expect("k.format_version == " + std::to_string(a.format_version));
   for (std::size_t i = 0; i < a.tool_version.size(); ++i) {
     expect("k.tool_version[" + std::to_string(i) + "] == " +
            std::to_string(static_cast<int>(a.tool_version[i])));
   }
-  expect("k.method == rths::limit::Method::discrete_pade");
+  expect("k.method == " + method_literal);
   expect("k.pade_order == " + std::to_string(a.pade_order));
   expect("k.critical_mode == " + std::to_string(a.critical_mode));
   expect("k.story_count == " + std::to_string(a.story_count));
@@ -421,10 +424,20 @@ TEST(LimitFile, GeneratedHeaderCompilesAndEqualsTheOriginal) {
                                                     {"omega_cr_rad_s", a.omega_cr_rad_s},
                                                     {"margin_s", a.margin_s},
                                                     {"dt_s", a.dt_s},
-                                                    {"lambda", a.lambda}};
-  for (const auto& [name, value] : doubles) {
-    expect(std::string("std::bit_cast<std::uint64_t>(k.") + name + ") == " +
-           std::to_string(bits(value)) + "ull");
+                                                    {"lambda", a.lambda},
+                                                    {"compensation.compensated_delay_s", a.compensation.compensated_delay_s},
+                                                    {"actuator.time_constant_s", a.actuator.time_constant_s},
+                                                    {"actuator.natural_frequency_hz", a.actuator.natural_frequency_hz},
+                                                    {"actuator.damping_ratio", a.actuator.damping_ratio},
+                                                    {"nominal_delay_s", a.nominal_delay_s}};
+  for (const auto& [name, value] : doubles) expect_bits(name, value);
+  expect("static_cast<int>(k.compensation.mode) == " + std::to_string(static_cast<int>(a.compensation.mode)));
+  expect("k.compensation.order == " + std::to_string(a.compensation.order));
+  expect("static_cast<int>(k.actuator.dynamics) == " + std::to_string(static_cast<int>(a.actuator.dynamics)));
+  expect("k.interval_count == " + std::to_string(a.interval_count));
+  for (std::size_t i = 0; i < a.stable_intervals.size(); ++i) {
+    expect_bits("stable_intervals[" + std::to_string(i) + "].lo_s", a.stable_intervals[i].lo_s);
+    expect_bits("stable_intervals[" + std::to_string(i) + "].hi_s", a.stable_intervals[i].hi_s);
   }
   expect("k.tau_cr_s == 0.0123");  // and as the decimal literal the test started from
   for (std::size_t i = 0; i < 32; ++i) {
@@ -440,5 +453,88 @@ TEST(LimitFile, GeneratedHeaderCompilesAndEqualsTheOriginal) {
       "${CXX:-c++} -std=c++20 -fsyntax-only -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic "
       "-Werror -I'" + rths::test::source_path("firmware/include") + "' -I'" + rths::test::kGeneratedIncludeDir + "' -I'" +
       dir.path() + "' '" + probe_path + "'";
-  LONGS_EQUAL(0, std::system(command.c_str()));
+  return std::system(command.c_str());
+}
+}  // namespace
+
+TEST(LimitFile, GeneratedHeaderCompilesAndEqualsTheOriginal) {
+  const LimitArtifact a = valid_artifact();
+  CHECK_TRUE(arm(a) == ArmCheck::ok);
+  LONGS_EQUAL(0, compile_header_probe(a, "rths::limit::Method::discrete_pade"));
+}
+
+TEST(LimitFile, GeneratedHeaderOfARigLoopLimitCompilesAndEqualsTheOriginal) {
+  const LimitArtifact a = rig_loop_artifact();
+  CHECK_TRUE(rths::limit::check_for_arming(a, reference_model_hash(), kDt, kLambda, rig_loop_setup()) == ArmCheck::ok);
+  LONGS_EQUAL(0, compile_header_probe(a, "rths::limit::Method::rig_loop"));
+}
+
+TEST(LimitFile, ARigLoopLimitRoundTripsThroughJsonWithItsLoopAndIntervals) {
+  const LimitArtifact a = rig_loop_artifact();
+  const nlohmann::json j = rths::analysis::limit_to_json(a, nullptr);
+  STRCMP_EQUAL("rig-loop", j.at("method").get<std::string>().c_str());
+  CHECK_TRUE(j.at("pade_order").is_null());
+  CHECK_TRUE(j.at("compensation") == nlohmann::json({{"mode", "polynomial"}, {"order", 1}, {"compensated_delay_s", 0.008}}));
+  STRCMP_EQUAL("first-order", j.at("actuator").at("dynamics").get<std::string>().c_str());
+  CHECK_EQUAL(0.005, j.at("actuator").at("time_constant_s").get<double>());
+  CHECK_EQUAL(0.008, j.at("nominal_delay_s").get<double>());
+  CHECK_TRUE(j.at("stable_delay_intervals_s") == nlohmann::json::parse("[[0.0, 0.001], [0.003, 0.0123]]"));
+  const LimitArtifact back = rths::analysis::limit_from_json(nlohmann::json::parse(j.dump()));
+  CHECK_TRUE(same_bits(a, back));
+  CHECK_TRUE(rths::limit::check_for_arming(back, reference_model_hash(), kDt, kLambda, rig_loop_setup()) == ArmCheck::ok);
+}
+
+TEST(LimitFile, TheLoopAndTheIntervalsAreReadStrictlyNamingTheKey) {
+  const nlohmann::json good = rths::analysis::limit_to_json(rig_loop_artifact(), nullptr);
+  struct Case {
+    const char* pointer;  // JSON pointer of the value changed
+    nlohmann::json value;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"/compensation", "poly:1", "key 'compensation' must be an object"},
+      {"/compensation/mode", "poly", "key 'compensation.mode' must be \"none\", \"polynomial\" or \"adaptive\""},
+      {"/compensation/order", 1.5, "key 'compensation.order' must be an integer"},
+      {"/compensation/order", -1, "key 'compensation.order' must be between 0 and 255"},
+      {"/compensation/compensated_delay_s", "8 ms", "key 'compensation.compensated_delay_s' must be a number"},
+      {"/compensation/tau_c", 0.008, "unknown key 'compensation.tau_c'"},
+      {"/actuator/dynamics", "second-order", "key 'actuator.dynamics' must be \"none\", \"first-order\" or \"third-order\""},
+      {"/actuator/time_constant_ms", 5, "unknown key 'actuator.time_constant_ms'"},
+      {"/nominal_delay_s", nullptr, "key 'nominal_delay_s' must be a number"},
+      {"/stable_delay_intervals_s", nlohmann::json::array(), "key 'stable_delay_intervals_s' must be a list of 1 to 8"},
+      {"/stable_delay_intervals_s", nlohmann::json::parse("[[0,1],[2,3],[4,5],[6,7],[8,9],[10,11],[12,13],[14,15],[16,17]]"),
+       "must be a list of 1 to 8"},
+      {"/stable_delay_intervals_s/1", nlohmann::json::parse("[0.003]"), "entry 2 must be [lo, hi], two numbers"},
+      {"/stable_delay_intervals_s/0", 0.001, "entry 1 must be [lo, hi], two numbers"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = good;
+    j[nlohmann::json::json_pointer(c.pointer)] = c.value;
+    const std::string message = limit_error([&] { rths::analysis::limit_from_json(j); });
+    CHECK_TEXT(contains(message, c.expected), (std::string(c.pointer) + ": " + message).c_str());
+  }
+  for (const char* key : {"mode", "order", "compensated_delay_s"}) {
+    nlohmann::json j = good;
+    j["compensation"].erase(key);
+    CHECK_TRUE(contains(limit_error([&] { rths::analysis::limit_from_json(j); }),
+                        std::string("key 'compensation.") + key + "' is missing"));
+  }
+}
+
+// Format 2 certified a pure delay on an uncompensated loop: read as format 3 it would arm a
+// compensated controller. Refused with the way out.
+TEST(LimitFile, AFormatTwoOrOneFileIsRefusedWithHowToRegenerateIt) {
+  for (int version : {1, 2}) {
+    nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
+    j["format_version"] = version;
+    for (const char* key : {"compensation", "actuator", "nominal_delay_s", "stable_delay_intervals_s"}) j.erase(key);
+    const std::string message = limit_error([&] { rths::analysis::parse_limit_text(j.dump(), "limit file 'old.json'"); });
+    CHECK_TEXT(contains(message, "limit file 'old.json': format_version " + std::to_string(version) + " (written by rths 0.1.0 and earlier) is no longer read"),
+               message.c_str());
+    CHECK_TEXT(contains(message, "Regenerate the file from its model with rths-analyze limit"), message.c_str());
+  }
+  nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
+  j["format_version"] = 4;
+  const std::string message = limit_error([&] { rths::analysis::limit_from_json(j); });
+  CHECK_TEXT(contains(message, "key 'format_version' is 4: this tool reads format 3"), message.c_str());
 }

@@ -6,8 +6,10 @@
 // Lifecycle (ros2_control style; every transition is a method, none happens behind the caller):
 //   configure()  any state but RUNNING -> IDLE. Builds the substructure from the story model and
 //                computes every coefficient; the only step that does real work before the test.
-//   arm(limit)   IDLE -> ARMED, after check_for_arming (integrity, model hash, dt, lambda, rates);
-//                refused with the reason otherwise. With the interlock off no limit is needed.
+//   arm(limit)   IDLE -> ARMED, after check_for_arming (integrity, model hash, dt, lambda, rates,
+//                compensation, actuator, stable at the nominal delay); refused with the reason
+//                otherwise. With the interlock off no limit is needed. Armed with a limit, the
+//                actuator delay estimators start from its nominal delay plus the actuator's lag.
 //   start()      ARMED -> RUNNING.
 //   tick(in)     RUNNING: integrate (every `substeps` ticks), generate the command, compensate,
 //                monitor. A protection trip latches TRIPPED(reason); finish() (the record
@@ -31,6 +33,7 @@
 //   InstabilityDetector  high-frequency growth of command - target, in ticks       (always on)
 //   FrozenSensorMonitor  a measured displacement frozen while its command moves    (always on)
 //   DelayInterlock       the residual delay against the limit's threshold          (interlock)
+//   DelayBandInterlock   the actuator delay against the limit's stable intervals   (interlock)
 //   EnergyIndicator      energy the interface injects in the critical band against (interlock)
 //                        what the damping takes out there
 // plus the limits on the feedback (stroke, force, finiteness, staleness, the ground stream, the
@@ -95,6 +98,7 @@ enum class ArmStatus : std::uint8_t {
   not_idle,           // arm() only from IDLE
   limit_required,     // the interlock is on and no limit artifact was given
   artifact_rejected,  // check_for_arming refused it: see last_arm_check()
+  estimator_short,    // a delay estimator's tau_max_s cannot reach the limit's upper trip edge
 };
 
 inline const char* describe(ArmStatus s) {
@@ -103,6 +107,9 @@ inline const char* describe(ArmStatus s) {
     case ArmStatus::not_idle: return "the controller is not IDLE";
     case ArmStatus::limit_required: return "the interlock is on but no limit artifact was given";
     case ArmStatus::artifact_rejected: return "the limit artifact was rejected";
+    case ArmStatus::estimator_short:
+      return "a delay estimator's tau_max_s lies below the limit's trip edge (tau_cr - margin, plus the actuator's "
+             "lag): the estimate could never reach it (raise tau_max_s)";
   }
   return "?";
 }
@@ -159,6 +166,8 @@ class Controller {
     frozen_sensor_.configure(cfg.frozen_sensor, dt_s);
     delay_interlock_.configure(cfg.delay_confirm_s, dt_s);
     delay_interlock_.disarm();
+    delay_band_.configure(cfg.delay_confirm_s, dt_s);
+    delay_band_.disarm();
     enter(State::idle);
     return ConfigureStatus::ok;
   }
@@ -167,15 +176,27 @@ class Controller {
   // artifact, last_arm_check() gives check_for_arming's reason.
   ArmStatus arm(const limit::LimitArtifact* artifact) {
     if (state_ != State::idle) return ArmStatus::not_idle;
+    double estimate_start_s = cfg_.actuator_estimator.initial_s;
     if (artifact == nullptr) {
       if (cfg_.interlock) return ArmStatus::limit_required;
       delay_interlock_.disarm();
+      delay_band_.disarm();
     } else {
-      last_arm_check_ = limit::check_for_arming(*artifact, model_hash_, dt_, lambda_, loop_rates());
+      last_arm_check_ = limit::check_for_arming(*artifact, model_hash_, dt_, lambda_, loop_setup());
       if (last_arm_check_ != limit::ArmCheck::ok) return ArmStatus::artifact_rejected;
+      const double lag = model::low_frequency_lag_s(cfg_.actuator);
+      // The estimates are clamped to tau_max: below the edge the interlock could never trip.
+      if (cfg_.interlock && (cfg_.residual_estimator.tau_max_s <= artifact->trip_threshold_s() ||
+                             cfg_.actuator_estimator.tau_max_s <= artifact->trip_threshold_s() + lag))
+        return ArmStatus::estimator_short;
       delay_interlock_.arm(artifact->trip_threshold_s());
+      delay_band_.arm(*artifact, lag);
       energy_.tune(artifact->omega_cr_rad_s);
+      // From where the limit expects the delay: a band whose lower edge is above zero would
+      // otherwise see the estimate below it until the motion lets it converge.
+      if (artifact->nominal_delay_s + lag > 0.0) estimate_start_s = artifact->nominal_delay_s + lag;
     }
+    for (auto& e : actuator_est_) e.start_from(estimate_start_s);
     enter(State::armed);
     return ArmStatus::ok;
   }
@@ -200,6 +221,7 @@ class Controller {
     instability_.reset();
     frozen_sensor_.reset();
     delay_interlock_.reset();
+    delay_band_.reset();
     trip_actuator_ = -1;
     ticks_ = 0;
     enter(State::running);
@@ -289,6 +311,8 @@ class Controller {
   limit::LoopRates loop_rates() const {
     return limit::loop_rates(cfg_.substeps, cfg_.command_order, cfg_.target_latency_ticks);
   }
+  // The whole loop as the limit artifact must certify it: rates, compensation, actuator.
+  limit::LoopSetup loop_setup() const { return {loop_rates(), compensation_of(cfg_), cfg_.actuator}; }
   VecR last_target() const { return last_target_; }
   BuildResult build_result() const { return build_result_; }
   // Which story broke the partition rule when build_result() is not_runnable (model::describe).
@@ -450,6 +474,9 @@ class Controller {
 
   void monitor_interlock() {
     if (delay_interlock_.update(residual_delay_s())) return trip(TripReason::delay_limit);
+    bool all_hold = true;
+    for (const auto& e : actuator_est_) all_hold = all_hold && delay_band_.holds(e.estimate_s());
+    if (delay_band_.update(all_hold)) return trip(TripReason::delay_limit);
     if (energy_.tripped()) return trip(TripReason::energy_injection);
   }
 
@@ -466,6 +493,7 @@ class Controller {
   InstabilityDetector<R> instability_;
   FrozenSensorMonitor<R> frozen_sensor_;
   DelayInterlock delay_interlock_;
+  DelayBandInterlock delay_band_;
   EnergyIndicator<N, R> energy_;
   crypto::Sha256Digest model_hash_{};
   limit::ArmCheck last_arm_check_ = limit::ArmCheck::ok;

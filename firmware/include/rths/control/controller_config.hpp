@@ -14,6 +14,8 @@
 #include "rths/control/energy_indicator.hpp"
 #include "rths/control/frozen_sensor_monitor.hpp"
 #include "rths/control/instability_detector.hpp"
+#include "rths/model/actuator.hpp"
+#include "rths/model/compensation.hpp"
 
 namespace rths::control {
 
@@ -40,7 +42,14 @@ struct ControllerConfig {
   int target_latency_ticks = 0;  // 0..substeps-1: the step is spread over this + 1 ticks
   DelayEstimatorConfig actuator_estimator{};   // actuator delay (adaptive compensation)
   DelayEstimatorConfig residual_estimator{};   // residual loop delay (interlock)
+  model::Actuator actuator{};  // the rig's transfer system as declared (the model's [actuator]):
+                               // the limit must certify it, and its lag is taken off the estimate
 };
+
+// The compensation `c` runs, in the form the limit artifact records (model/compensation.hpp).
+inline model::Compensation compensation_of(const ControllerConfig& c) {
+  return model::normalised({c.compensation, c.polynomial_order, c.compensated_delay_s});
+}
 
 // Empty (nullptr) when the controller can run `c` at the control tick dt_s with delay estimators
 // that keep history_capacity samples; else the setting that is wrong.
@@ -49,6 +58,8 @@ inline const char* check_config(const ControllerConfig& c, double dt_s, int hist
   if (c.polynomial_order < 0 || c.polynomial_order > kMaxExtrapolationOrder) return "polynomial_order must be 0..3";
   if (!(c.ramp_time_s >= 0.0) || !std::isfinite(c.ramp_time_s)) return "ramp_time_s must be finite and >= 0";
   if (!(c.delay_confirm_s >= 0.0)) return "delay_confirm_s must be >= 0";
+  if (!(std::isfinite(c.compensated_delay_s) && c.compensated_delay_s >= 0.0)) return "compensated_delay_s must be finite and >= 0";
+  if (const char* e = model::check(c.actuator)) return e;
   if (const char* e = check(c.energy)) return e;
   if (const char* e = check(c.envelope)) return e;
   if (!(std::abs(c.safe_position_m) <= c.envelope.stroke_m)) return "safe_position_m must lie within the stroke limit";

@@ -13,10 +13,11 @@
 #include <array>
 
 #include "rths/control/history.hpp"
+#include "rths/model/compensation.hpp"
 
 namespace rths::control {
 
-enum class CompensationMode : unsigned char { none, polynomial, adaptive };
+using model::CompensationMode;  // none, polynomial, adaptive (rths/model/compensation.hpp)
 
 inline constexpr int kMaxExtrapolationOrder = 3;
 

@@ -39,6 +39,11 @@ class DelayEstimator {
     cfg_ = c;
     reset();
   }
+  // Where reset() starts the estimate from now on (clamped to [tau_min, tau_max]); resets.
+  void start_from(double tau_s) {
+    cfg_.initial_s = tau_s;
+    reset();
+  }
   void reset() {
     ref_.clear();
     tau_ = std::clamp(cfg_.initial_s, cfg_.tau_min_s, cfg_.tau_max_s);

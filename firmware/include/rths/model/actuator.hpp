@@ -49,4 +49,32 @@ inline const char* check(const Actuator& a) {
   return nullptr;
 }
 
+// The same transfer system: equal dynamics and, exactly, the fields that dynamics uses (the
+// model's values are chosen constants, as the limit artifact records them).
+inline bool same_dynamics(const Actuator& a, const Actuator& b) {
+  if (a.dynamics != b.dynamics) return false;
+  if (a.dynamics == ActuatorDynamics::none) return true;
+  if (a.time_constant_s != b.time_constant_s) return false;
+  if (a.dynamics != ActuatorDynamics::third_order) return true;
+  return a.natural_frequency_hz == b.natural_frequency_hz && a.damping_ratio == b.damping_ratio;
+}
+
+// The dynamics' delay at low frequency, -d(phase)/d(omega) at omega = 0 [s]: T for first order,
+// T + 2 zeta / wn for third order, 0 for none. A delay estimator that compares the command with
+// the measured displacement (control::DelayEstimator) reads the pure delay plus this, to within
+// O((omega T)^2) at the motion's frequency omega. The controller subtracts it before comparing
+// the estimate with the limit's intervals of pure delay, and the analysis adds it to the pure
+// delay where adaptive compensation converges (tau_c = the estimate).
+// Precondition: check(a) == nullptr.
+inline double low_frequency_lag_s(const Actuator& a) {
+  constexpr double kTwoPi = 6.283185307179586;
+  switch (a.dynamics) {
+    case ActuatorDynamics::none: return 0.0;
+    case ActuatorDynamics::first_order: return a.time_constant_s;
+    case ActuatorDynamics::third_order:
+      return a.time_constant_s + 2.0 * a.damping_ratio / (kTwoPi * a.natural_frequency_hz);
+  }
+  return 0.0;
+}
+
 }  // namespace rths::model
