@@ -88,6 +88,7 @@ struct Loop {
     o.rig.specimen_rk4_steps = nc.specimen_rk4_steps;
     o.rig.duration_s = duration;
     o.rig.controller.interlock = interlock;
+    o.rig.controller.actuator = nc.actuator;  // as rths-controller declares the model's [actuator]
     o.rig.controller.deadline_s = kLoopDt;
     o.rig.limit = lim;
     if (tune != nullptr) tune(o.rig.controller);
