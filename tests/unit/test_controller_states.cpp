@@ -159,6 +159,70 @@ TEST(ControllerStates, ArmRefusesABadArtifactWithTheReason) {
   CHECK_TRUE(f->ctl.state() == State::idle);
 }
 
+// Format 3: the limit certifies one loop. A compensated controller, one that declares actuator
+// dynamics, and one whose estimators could never reach the trip edge all refuse the plain limit.
+TEST(ControllerStates, ArmRefusesALimitOfAnotherLoopOrOneItsEstimatorsCannotReach) {
+  const auto arm_with = [&](auto change) {
+    ControllerConfig cfg;
+    change(cfg);
+    Ctl c;
+    CHECK_TRUE(c.configure(f->stories.data(), f->stories.size(), kDt, 4.0, cfg) == ConfigureStatus::ok);
+    const ArmStatus s = c.arm(&f->limit);
+    CHECK_TRUE(c.state() == State::idle || s == ArmStatus::ok);
+    return s == ArmStatus::artifact_rejected ? static_cast<int>(c.last_arm_check()) + 100 : static_cast<int>(s);
+  };
+  const auto rejected = [](rths::limit::ArmCheck r) { return static_cast<int>(r) + 100; };
+  LONGS_EQUAL(static_cast<int>(ArmStatus::ok), arm_with([](ControllerConfig&) {}));
+  LONGS_EQUAL(rejected(rths::limit::ArmCheck::compensation_mismatch), arm_with([](ControllerConfig& c) {
+                c.compensation = CompensationMode::polynomial;
+                c.polynomial_order = 3;
+                c.compensated_delay_s = 0.008;
+              }));
+  LONGS_EQUAL(rejected(rths::limit::ArmCheck::compensation_mismatch),
+              arm_with([](ControllerConfig& c) { c.compensation = CompensationMode::adaptive; }));
+  LONGS_EQUAL(rejected(rths::limit::ArmCheck::actuator_mismatch), arm_with([](ControllerConfig& c) {
+                c.actuator = {rths::model::ActuatorDynamics::first_order, 0.005, 0.0, 0.7};
+              }));
+  // The plain limit trips at 5.7 ms: an estimator that stops at 5 ms could never get there.
+  LONGS_EQUAL(static_cast<int>(ArmStatus::estimator_short),
+              arm_with([](ControllerConfig& c) { c.actuator_estimator.tau_max_s = 0.005; }));
+  LONGS_EQUAL(static_cast<int>(ArmStatus::estimator_short),
+              arm_with([](ControllerConfig& c) { c.residual_estimator.tau_max_s = 0.005; }));
+  LONGS_EQUAL(static_cast<int>(ArmStatus::ok), arm_with([](ControllerConfig& c) { c.actuator_estimator.tau_max_s = 0.006; }));
+}
+
+// Armed with the poly:1 loop's limit (stable 1.70-13.58 ms, nominal 8 ms), the actuator delay
+// estimate starts from the nominal delay plus the declared lag, so that the interval's lower edge
+// does not see it at 0 before the motion lets it converge; armed without a limit, from the setting.
+TEST(ControllerStates, ArmedWithALimitTheActuatorEstimateStartsAtItsNominalDelayPlusTheLag) {
+  rths::analysis::FrameModel m;
+  m.stories = f->stories;
+  m.integration.dt_s = kDt;
+  rths::analysis::RigLoop loop;
+  loop.rates.tick_s = kDt;
+  loop.compensation = {CompensationMode::polynomial, 1, 0.008};
+  loop.actuator = {rths::model::ActuatorDynamics::first_order, 0.002, 0.0, 0.7};
+  const rths::limit::LimitArtifact lim = rths::analysis::build_rig_loop_limit(m, loop, 0.008, 0.001, 0.03).artifact;
+  f->cfg.compensation = CompensationMode::polynomial;
+  f->cfg.polynomial_order = 1;
+  f->cfg.compensated_delay_s = 0.008;
+  f->cfg.actuator = loop.actuator;
+  f->cfg.actuator_estimator.initial_s = 0.001;
+  f->configure();
+  CHECK_TRUE(f->ctl.arm(&lim) == ArmStatus::ok);
+  CHECK_TRUE(f->ctl.start());
+  DOUBLES_EQUAL(0.010, f->ctl.actuator_delay_s(0), 1e-15);
+  CHECK_TRUE(f->ctl.stop());
+  for (int k = 0; k < 4096 && !f->ctl.ramp_done(); ++k) f->ctl.tick(f->plant.feedback(0.0));
+  CHECK_TRUE(f->ctl.reset());
+  // Without the interlock and a limit: the configured start.
+  f->cfg.interlock = false;
+  f->configure();
+  CHECK_TRUE(f->ctl.arm(nullptr) == ArmStatus::ok);
+  CHECK_TRUE(f->ctl.start());
+  DOUBLES_EQUAL(0.001, f->ctl.actuator_delay_s(0), 1e-15);
+}
+
 TEST(ControllerStates, IdleAndArmedHoldTheSafePosition) {
   f->cfg.safe_position_m = 0.002;
   f->configure();

@@ -229,6 +229,34 @@ TEST(DelayInterlock, TripsAfterTheConfirmationTimeAboveTheThresholdAndNeverDisar
   CHECK_TRUE(d.update(0.005));
 }
 
+// The limit's intervals: (0, 1] ms and [3, 12.3] ms, margin 2 ms, as limit_artifact_samples.hpp's
+// rig-loop sample; confirm 0.1 s (205 ticks at 2048 Hz).
+TEST(DelayInterlock, TheBandTripsOutsideEveryIntervalLessTheMarginAfterTheLag) {
+  rths::limit::LimitArtifact a{};
+  a.margin_s = 0.002;
+  a.interval_count = 2;
+  a.stable_intervals[0] = {0.0, 0.001};
+  a.stable_intervals[1] = {0.003, 0.0123};
+  DelayBandInterlock d;
+  d.configure(0.1, kDt);
+  CHECK_TRUE(d.holds(1.0));  // disarmed: every estimate holds, nothing trips
+  CHECK_FALSE(d.update(false));
+  d.arm(a, 0.005);  // a 5 ms lag: estimates read 5 ms long
+  CHECK_TRUE(d.armed());
+  CHECK_TRUE(d.holds(0.013));    // 8 ms of pure delay
+  CHECK_FALSE(d.holds(0.010));   // 5 ms: on the lower trip edge 3 + 2 ms
+  CHECK_TRUE(d.holds(0.01001));
+  CHECK_TRUE(d.holds(0.01529));  // 10.29 ms
+  CHECK_FALSE(d.holds(0.0153));  // 10.3 ms: the upper trip edge 12.3 - 2 ms
+  CHECK_FALSE(d.holds(0.0055));  // 0.5 ms: in the first interval, which its margin leaves empty
+  for (int k = 1; k < 205; ++k) CHECK_FALSE(d.update(false));
+  CHECK_FALSE(d.update(true));  // one tick inside resets the count
+  for (int k = 1; k < 205; ++k) CHECK_FALSE(d.update(false));
+  CHECK_TRUE(d.update(false));
+  d.disarm();
+  CHECK_FALSE(d.update(false));
+}
+
 TEST_GROUP(BandPass){};
 
 namespace {
