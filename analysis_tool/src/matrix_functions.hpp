@@ -1,7 +1,7 @@
 #pragma once
-// Small dense matrix functions for the lifted loop maps: the exponential, a balancing similarity
-// and the spectral radius. The maps mix metres, m/s and 1/dt-scaled differences, so eigenvalues
-// are taken of the balanced matrix.
+// Small dense matrix functions for the lifted loop maps: the exponential, a balancing similarity,
+// the eigenvalues and the spectral radius. The maps mix metres, m/s and 1/dt-scaled differences,
+// so eigenvalues are taken of the balanced matrix.
 
 #include <Eigen/Dense>
 
@@ -14,8 +14,18 @@ Eigen::MatrixXd expm(const Eigen::MatrixXd& A);
 // A <- D^-1 A D; returns D. Cost: O(n^2) per sweep, at most 100 sweeps.
 Eigen::VectorXd balance(Eigen::MatrixXd& A);
 
-// max |eigenvalue| of the balanced matrix. Throws std::runtime_error naming `what` if the
-// eigenvalues do not converge. Cost: O(n^3).
+// The eigenvalues of an upper Hessenberg matrix H (overwritten; the entries below the
+// subdiagonal are ignored) by the Francis double-shift QR iteration with deflation. Only the
+// active window of H is updated: no Schur form and no vectors, about half the work of
+// Eigen::RealSchur, which keeps the whole quasi-triangular factor. False when it does not
+// converge within 60 n double steps. Precondition: H finite. Order: as they deflate.
+bool hessenberg_eigenvalues(Eigen::MatrixXd& H, Eigen::VectorXcd& eigenvalues);
+
+// The eigenvalues of the balanced A (Hessenberg reduction, then hessenberg_eigenvalues). Throws
+// std::runtime_error naming `what` if A is not finite or they do not converge. Cost: O(n^3).
+Eigen::VectorXcd eigenvalues(Eigen::MatrixXd A, const char* what);
+
+// max |eigenvalue| of the balanced matrix, by eigenvalues(). Throws as eigenvalues(). Cost: O(n^3).
 double spectral_radius(Eigen::MatrixXd A, const char* what);
 
 }  // namespace rths::analysis

@@ -5,9 +5,11 @@
 // whose stability is identified from its free response (rig_identification.hpp).
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,6 +18,7 @@
 #include "critical_delay.hpp"
 #include "frame_matrices.hpp"
 #include "lifted_loop.hpp"
+#include "matrix_functions.hpp"
 #include "multi_rate.hpp"
 #include "rig_identification.hpp"
 #include "stable_delays.hpp"
@@ -124,6 +127,75 @@ TEST_GROUP(RigLoopAnalysis){};
 // Against rig-mode emulation: many emulated runs, so a group of its own that the sanitizer builds
 // leave out (as MultiRateRig and RigEmulation).
 TEST_GROUP(RigLoopRig){};
+
+namespace {
+// The eigenvalues sorted by real, then imaginary part, for comparing two solvers' lists.
+std::vector<std::complex<double>> sorted(const Eigen::VectorXcd& v) {
+  std::vector<std::complex<double>> out(v.data(), v.data() + v.size());
+  std::sort(out.begin(), out.end(), [](auto a, auto b) { return a.real() != b.real() ? a.real() < b.real() : a.imag() < b.imag(); });
+  return out;
+}
+}  // namespace
+
+// The search's eigenvalue-only QR (matrix_functions.hpp) against Eigen's EigenSolver: random
+// matrices of 1-40 rows with entries over 8 decades, matrices with known eigenvalues (a rotation
+// block, a Jordan-like chain, zeros), every map of the paper model's rig-loop scan to 30 ms with
+// and without compensation and dynamics; and a NaN is refused by name rather than looped on.
+TEST(RigLoopAnalysis, TheEigenvalueOnlyQrAgreesWithEigenAndRefusesANaN) {
+  std::mt19937 rng(17);
+  std::normal_distribution<double> normal;
+  for (int n = 1; n <= 40; ++n) {
+    for (int rep = 0; rep < 6; ++rep) {
+      Eigen::MatrixXd A(n, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) A(i, j) = normal(rng) * (rep % 2 == 0 ? std::pow(10.0, 2.0 * normal(rng)) : 1.0);
+      Eigen::EigenSolver<Eigen::MatrixXd> reference(A, false);
+      const auto want = sorted(reference.eigenvalues()), got = sorted(analysis::eigenvalues(A, "random"));
+      const double scale = reference.eigenvalues().cwiseAbs().maxCoeff();
+      double worst = 0.0;
+      for (std::size_t i = 0; i < want.size(); ++i) worst = std::max(worst, std::abs(want[i] - got[i]));
+      CHECK_TEXT(worst <= 1e-9 * scale, ("n = " + std::to_string(n) + ": " + std::to_string(worst / scale)).c_str());
+    }
+  }
+  // Known spectra: a rotation by 0.3 rad scaled by 0.999 (a lightly damped mode per tick), a
+  // chain with eigenvalue 0.5 four times, and the zero matrix.
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(6, 6);
+  R.topLeftCorner(2, 2) << std::cos(0.3), -std::sin(0.3), std::sin(0.3), std::cos(0.3);
+  R.topLeftCorner(2, 2) *= 0.999;
+  R.bottomRightCorner(4, 4) = 0.5 * Eigen::MatrixXd::Identity(4, 4);
+  for (int i = 2; i < 5; ++i) R(i, i + 1) = 1.0;
+  const Eigen::VectorXcd ev = analysis::eigenvalues(R, "known");
+  int rotation = 0, chain = 0;
+  for (const std::complex<double> e : ev) {
+    rotation += std::abs(e - std::polar(0.999, 0.3)) < 1e-12 || std::abs(e - std::polar(0.999, -0.3)) < 1e-12;
+    chain += std::abs(e - 0.5) < 1e-3;  // a defective eigenvalue: accurate to eps^(1/4)
+  }
+  LONGS_EQUAL(2, rotation);
+  LONGS_EQUAL(4, chain);
+  DOUBLES_EQUAL(0.0, analysis::spectral_radius(Eigen::MatrixXd::Zero(5, 5), "zero"), 0.0);
+  // The scan's own maps: rho to 1e-9 relative (two backward-stable solvers on non-normal maps),
+  // and the same verdict wherever rho is not within that of 1.
+  const auto stories = test::paper_2dof();
+  for (const RigLoop& loop : {rig_loop(), rig_loop(CompensationMode::polynomial, 3, 0.008), third_order(0.001, 60.0, 0.7)}) {
+    for (int i = 0; i <= 120; ++i) {
+      const Eigen::MatrixXd phi = analysis::LiftedLoop(stories, loop, i * 0.03 / 120).map().phi;
+      Eigen::MatrixXd balanced = phi;
+      analysis::balance(balanced);
+      Eigen::EigenSolver<Eigen::MatrixXd> reference(balanced, false);
+      const double want = reference.eigenvalues().cwiseAbs().maxCoeff(), got = analysis::spectral_radius(phi, "map");
+      DOUBLES_EQUAL(want, got, 1e-9 * std::max(1.0, want));
+      if (std::abs(want - 1.0) > 1e-9) CHECK_EQUAL(want < 1.0, got < 1.0);
+    }
+  }
+  Eigen::MatrixXd bad = Eigen::MatrixXd::Identity(4, 4);
+  bad(2, 1) = std::numeric_limits<double>::quiet_NaN();
+  try {
+    analysis::spectral_radius(bad, "the lifted map");
+    FAIL("a NaN must not give a spectral radius");
+  } catch (const std::runtime_error& e) {
+    STRCMP_EQUAL("the lifted map: the matrix holds a NaN or an infinity", e.what());
+  }
+}
 
 // No compensation, a pure delay: the rig loop is the single-rate lifted loop (one stable interval
 // from 0 to its tau_cr), and within 0.3 ms of discrete-exact (docs/theory.md "The rig loop").
