@@ -156,8 +156,8 @@ OutputFiles with_plots(OutputFiles files, const std::vector<std::string>& script
 
 // The rig-loop search's limit when --tau-max-s is not given: past the compensated delay by three
 // times the uncompensated discrete-exact tau_cr (an edge further out is no test one plans), at least
-// 10 ms, at most the option's range. The search costs about (tau_max / dt)^4: 0.2 s at 20 ms and
-// 1/2048 s for the paper model, 3 s at 50 ms (docs/performance.md).
+// 10 ms, at most the option's range. The search costs about (tau_max / dt)^4: 43 ms at 18.66 ms and
+// 1/2048 s for the paper model, 0.8 s at 50 ms (docs/performance.md).
 double default_rig_tau_max(const std::vector<CriticalDelayResult>& results, double compensated_delay_s) {
   double tau_cr = 0.0;
   for (const CriticalDelayResult& r : results)
