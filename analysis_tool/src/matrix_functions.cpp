@@ -95,9 +95,9 @@ bool hessenberg_eigenvalues(MatrixXd& H, Eigen::VectorXcd& out) {
     }
     if (++steps > 60 * static_cast<int>(n)) return false;
     // Shifts: the eigenvalues of the trailing 2 x 2 (through their sum and product), or an
-    // exceptional pair after 10 and 20 steps without deflation, which breaks a cycle.
+    // exceptional pair every 10 steps without deflation, which breaks a cycle.
     double x = H(hi, hi), y = H(hi - 1, hi - 1), w = H(hi, hi - 1) * H(hi - 1, hi);
-    if (iter == 10 || iter == 20) {
+    if (iter > 0 && iter % 10 == 0) {
       shifted += x;
       for (Index i = 0; i <= hi; ++i) H(i, i) -= x;
       const double s = std::abs(H(hi, hi - 1)) + std::abs(H(hi - 1, hi - 2));

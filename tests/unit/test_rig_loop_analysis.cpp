@@ -173,6 +173,15 @@ TEST(RigLoopAnalysis, TheEigenvalueOnlyQrAgreesWithEigenAndRefusesANaN) {
   LONGS_EQUAL(2, rotation);
   LONGS_EQUAL(4, chain);
   DOUBLES_EQUAL(0.0, analysis::spectral_radius(Eigen::MatrixXd::Zero(5, 5), "zero"), 0.0);
+  // The cyclic shift, on which the standard shifts stall (they are 0): only the exceptional ones
+  // move it. Its eigenvalues are the 7th roots of unity.
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(7, 7);
+  for (int i = 1; i < 7; ++i) P(i, i - 1) = 1.0;
+  P(0, 6) = 1.0;
+  int roots = 0;
+  for (const std::complex<double> e : analysis::eigenvalues(P, "cyclic"))
+    for (int k = 0; k < 7; ++k) roots += std::abs(e - std::polar(1.0, 2.0 * M_PI * k / 7.0)) < 1e-12;
+  LONGS_EQUAL(7, roots);
   // The scan's own maps: rho to 1e-9 relative (two backward-stable solvers on non-normal maps),
   // and the same verdict wherever rho is not within that of 1.
   const auto stories = test::paper_2dof();
