@@ -159,8 +159,9 @@ LimitBuild build_rig_loop_limit(const FrameModel& model, const RigLoop& loop, do
   if (hi >= set.searched_tau_max_s)
     throw LimitBuildError(std::string("the loop stays stable from the nominal delay ") + nominal_ms + " up to the search's limit " +
                           tau_max_ms + ": no edge to enforce (raise --tau-max-s)");
-  const bool margin_fits = margin_s >= 0.0 && nominal_delay_s < hi - margin_s && (lo == 0.0 || nominal_delay_s > lo + margin_s);
-  if (!margin_fits) {
+  // The firmware's own rule for "inside an interval less the margin" (check_for_arming).
+  const limit::DelayInterval operating{lo, hi};
+  if (!(margin_s >= 0.0) || limit::interval_holding(&operating, 1, margin_s, nominal_delay_s) != 0) {
     char why[240];
     std::snprintf(why, sizeof why,
                   "--margin-s must be >= 0 and leave the nominal delay %s inside the operating interval [%.4f, %.4f] ms "
