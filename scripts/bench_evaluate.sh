@@ -2,8 +2,10 @@
 # Cost of rths-log evaluate on a long run (issue 19: a 10-minute 2048 Hz run in < 10 s and < 500 MB):
 # a record of MINUTES (default 10) made by repeating El Centro 1940 N-S end to end, a rig-mode run of
 # the paper model on it at 1/2048 s (history.csv, 1.2 million rows for 10 minutes), then
-# `rths-log evaluate` with and without the report (--out) under /usr/bin/time -v: wall time and
-# maximum resident set size. Not a test of the gate: run it by hand, in a Release tree
+# `rths-log evaluate` with and without the report (--out) under /usr/bin/time: wall time and
+# maximum resident set size. Then the same run in bus mode with the controller's CAN log
+# (--can-log, 2.5 million frames for 10 minutes), and `rths-log evaluate` of the log: the
+# controller replayed on it, tick by tick (log_replay.hpp). Not a test of the gate: run it by hand, in a Release tree
 # (docs/performance.md has the figures and the command).
 #   bash scripts/bench_evaluate.sh [BUILD_DIR] [MINUTES]
 set -euo pipefail
@@ -34,3 +36,13 @@ echo "history.csv: $(($(wc -l < "$work/run/history.csv") - 1)) rows, $(du -m "$w
   --model "$model" > /dev/null
 /usr/bin/time -f "rths-log evaluate --out (the report): %e s, max RSS %M kB" "$build/host_sim/rths-log" evaluate \
   "$work/run/history.csv" --model "$model" --out "$work/report" > /dev/null
+bench=(--force-lsb-n 0.002 --displacement-lsb-m 2e-6)  # the paper model's bench scale (docs/cli.md)
+/usr/bin/time -f "rths-sim bus run with its CAN log: %e s, max RSS %M kB" "$build/host_sim/rths-sim" emulate "$model" \
+  --excitation "$work/record.csv" --scale-g 0.3 --dt 0.00048828125 --delay-s 0.003 --mode bus --interlock off "${bench[@]}" \
+  --can-log "$work/bus.log" --out "$work/bus" > /dev/null
+echo "bus.log: $(wc -l < "$work/bus.log") frames, $(du -m "$work/bus.log" | cut -f1) MB"
+replay=(--model "$model" --excitation "$work/record.csv" --scale-g 0.3 --dt 0.00048828125 --interlock off)
+/usr/bin/time -f "rths-log evaluate LOG (the replay, text): %e s, max RSS %M kB" "$build/host_sim/rths-log" evaluate \
+  "$work/bus.log" "${replay[@]}" > /dev/null
+/usr/bin/time -f "rths-log evaluate LOG --out (the replay, the report): %e s, max RSS %M kB" "$build/host_sim/rths-log" evaluate \
+  "$work/bus.log" "${replay[@]}" --out "$work/log_report" > /dev/null

@@ -6,10 +6,10 @@ Each case runs twice on the El Centro record scaled to PGA G (default 0.1 g):
   - interlock off, so that an unstable case shows its growth (the stroke limit, 1 m, stays on);
   - interlock on with the case's limit (rths-analyze limit, margin 0.5 ms), for the trip time.
 Prints a Markdown table: tau_cr and omega_cr (the limit's, discrete-exact at 1/2048 s), the
-peak-displacement error of the interface floor ((max|x_m| - max|ref|) / max|ref|), J4/J5, the
+peak-displacement error of the interface floor (the evaluation's peak_displacement_error_ratio,
+(max|x_m| - max|ref|) / max|ref|), J4/J5, the
 growth frequency against omega_cr, the trip. Not part of the gate: 15 s of CPU in a Release tree.
 Usage: virtual_table6.py BUILD_DIR WORK_DIR [PGA_G]"""
-import csv
 import json
 import os
 import subprocess
@@ -46,18 +46,12 @@ for name, mass in cases:
             "--mode", "rig", "--interlock", interlock, *armed, "--out", d)
         out[interlock] = json.loads(run(log, "evaluate", os.path.join(d, "history.csv"), "--model", model, "--set", setting,
                                         "--limit", limit, "--json"))
-        if interlock == "off":
-            with open(os.path.join(d, "history.csv")) as f:
-                r = list(csv.DictReader(f))
-            xm = max(abs(float(x["measured1_m"])) for x in r)
-            ref = max(abs(float(x["no_delay_x1_m"])) for x in r if x["no_delay_x1_m"] != "")
-            out["peak_error"] = (xm - ref) / ref
     off, on = out["off"], out["on"]
     growth = off["growth_frequency_rad_s"]
     trip = on["trips"][0] if on["trips"] else None
     end = (f"{off['trips'][0]['reason']} at {off['trips'][0]['time_s']:.3f} s" if off["trips"]
            else f"diverged at {off['divergence_time_s']:.3f} s" if off["divergence_time_s"] is not None else "ran to the end")
-    rows.append((name, mass, lim["tau_cr_s"] * 1e3, lim["omega_cr_rad_s"], out["peak_error"] * 100, off["metrics"]["J4"] * 100,
+    rows.append((name, mass, lim["tau_cr_s"] * 1e3, lim["omega_cr_rad_s"], off["peak_displacement_error_ratio"] * 100, off["metrics"]["J4"] * 100,
                  off["metrics"]["J5"] * 100, end, growth, trip, off["metrics"]["J1_s"] * 1e3))
 
 print(f"El Centro 1940 N-S at {pga} g, rig mode, actuator delay 22/2048 s = {delay * 1e3:.3f} ms, tick 1/2048 s\n")

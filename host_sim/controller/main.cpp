@@ -7,7 +7,8 @@
 //                   [--force-lsb-n X] [--displacement-lsb-m X] [--log FILE] [--json FILE] [--history FILE]
 //                   [--rt-priority P] [--wait-node-s S] [--deadline-s S] [--stream]
 // Sequence: configure, arm (the limit artifact is checked: integrity, model hash, dt), wait for
-// the actuator node to answer, start, run the record, ramp home, write the summary.
+// the actuator node to answer, start, run the record, ramp home, write the summary (with the
+// run's evaluation: controller_record.hpp, run_evaluation.hpp).
 // The record is preloaded (PreloadedGround: up to 262144 samples at the record's own step), or
 // with --stream fed one sample per tick through the firmware's StreamedGroundMotion ring by a
 // feeder thread (StreamedGround), as a lab PC streams a long record to the rig: any length.
@@ -26,14 +27,11 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "actuator_option.hpp"
 #include "candump_sidecar.hpp"
-#include "compensation_option.hpp"
+#include "controller_options.hpp"
+#include "controller_record.hpp"
+#include "log_replay.hpp"
 #include "controller_refusal.hpp"
-#include "rate_options.hpp"
-#include "excitation_options.hpp"
-#include "limit_file.hpp"
-#include "model_file.hpp"
 #include "model_options.hpp"
 #include "rths/control/controller_node.hpp"
 #include "rths/control/ground_source.hpp"
@@ -58,13 +56,9 @@ struct BadInput : std::runtime_error {
 enum Exit { kCompleted = 0, kInternal = 1, kBadInput = 2, kArmRefused = 3, kBus = 4, kTripped = 5 };
 
 struct Settings {
-  analysis::FrameModel model;
-  double dt = 0.0, duration = 0.0, wait_node_s = 5.0;
-  control::ControllerConfig controller;
+  sim::ControllerSettings run;
+  double wait_node_s = 5.0;
   protocol::Config protocol;
-  std::optional<limit::LimitArtifact> limit;
-  std::string limit_path;  // where it was read from, for the messages
-  sim::GroundMotion ground;
   std::string iface, log_path, json_path, history_path;
   int rt_priority = 80;
   bool stream = false;
@@ -180,15 +174,15 @@ int run_node(const Settings& s) {
   hal::LinuxMonotonicClock clock;
   hal::SocketCanPort port(clock);  // opened once the controller is armed: a refusal needs no bus
 
-  auto node = std::make_unique<control::ControllerNode<N, 1, double>>(port, s.protocol, s.dt);
+  auto node = std::make_unique<control::ControllerNode<N, 1, double>>(port, s.protocol, s.run.dt);
   auto& ctl = node->controller();
-  const auto cs = ctl.configure(s.model.stories.data(), s.model.stories.size(), s.dt, s.model.integration.lambda, s.controller);
+  const auto cs = ctl.configure(s.run.model.stories.data(), s.run.model.stories.size(), s.run.dt, s.run.model.integration.lambda, s.run.controller);
   if (cs != control::ConfigureStatus::ok) throw BadInput(sim::describe_configure_failure(ctl, cs));
-  const control::ArmStatus as = ctl.arm(s.limit ? &*s.limit : nullptr);
+  const control::ArmStatus as = ctl.arm(s.run.limit ? &*s.run.limit : nullptr);
   if (as != control::ArmStatus::ok) {
-    const std::string which = s.limit_path.empty() ? std::string() : "limit file '" + s.limit_path + "': ";
+    const std::string which = s.run.limit_path.empty() ? std::string() : "limit file '" + s.run.limit_path + "': ";
     std::fprintf(stderr, "rths-controller: %s%s\n", which.c_str(),
-                 sim::describe_arm_failure(ctl, as, s.limit ? &*s.limit : nullptr, s.dt).c_str());
+                 sim::describe_arm_failure(ctl, as, s.run.limit ? &*s.run.limit : nullptr, s.run.dt).c_str());
     return kArmRefused;
   }
   if (port.open(s.iface.c_str()) != hal::SocketCanOpenStatus::ok) {
@@ -199,21 +193,15 @@ int run_node(const Settings& s) {
   hal::CandumpLogWriter& log = logs.writer();
   if (!s.log_path.empty()) {
     const std::string e = logs.open(s.log_path, sim::open_candump_sidecar(s.log_path, "rths-controller",
-                                                                         analysis::model_sha256_hex(s.model), s.iface, s.protocol));
+                                                                         analysis::model_sha256_hex(s.run.model), s.iface, s.protocol));
     if (!e.empty()) {
       std::fprintf(stderr, "rths-controller: %s\n", e.c_str());
       return kBus;
     }
     port.set_log_sink(&log);
   }
-  std::vector<double> samples = s.ground.accel_mps2;
-  for (const double a : samples)
-    if (!std::isfinite(a)) throw BadInput("the ground motion has a bad sample or step");
-  if (samples.empty() || !(s.ground.dt_s > 0.0)) throw BadInput("the ground motion has a bad sample or step");
-  // The run lasts the record or --duration-s, whichever is shorter: a record cut to length.
-  if (s.duration > 0.0 && s.duration < s.ground.duration_s())
-    samples.resize(static_cast<std::size_t>(std::floor(s.duration / s.ground.dt_s)) + 1);
-  const double record_s = samples.size() > 1 ? static_cast<double>(samples.size() - 1) * s.ground.dt_s : 0.0;
+  const std::vector<double> samples = sim::run_samples(s.run);
+  const double record_s = samples.size() > 1 ? static_cast<double>(samples.size() - 1) * s.run.ground.dt_s : 0.0;
   std::unique_ptr<control::GroundSource> ground;
   std::unique_ptr<control::StreamedGround<kStreamCapacity>> streamed;
   std::unique_ptr<GroundFeeder> feeder;
@@ -221,15 +209,15 @@ int run_node(const Settings& s) {
   if (!s.stream) {
     if (samples.size() > static_cast<std::size_t>(g_record.capacity()))
       throw BadInput("the ground motion has more than 262144 samples (--stream takes any length)");
-    if (!g_record.load(samples.data(), static_cast<int>(samples.size()), s.ground.dt_s)) throw BadInput("the ground motion has a bad sample or step");
+    if (!g_record.load(samples.data(), static_cast<int>(samples.size()), s.run.ground.dt_s)) throw BadInput("the ground motion has a bad sample or step");
     ground = std::make_unique<control::PreloadedGround<1 << 18>>(g_record);
   } else {
     // One sample per run tick k while k * dt is before the record's end: the ticks PreloadedGround
     // runs (its ended(): t >= duration - 1 ns).
-    while (static_cast<double>(stream_ticks) * s.dt < record_s - 1e-9) ++stream_ticks;
+    while (static_cast<double>(stream_ticks) * s.run.dt < record_s - 1e-9) ++stream_ticks;
     g_stream.clear();
     streamed = std::make_unique<control::StreamedGround<kStreamCapacity>>(g_stream);
-    feeder = std::make_unique<GroundFeeder>(samples, s.ground.dt_s, stream_ticks, s.dt, g_stream, *streamed);
+    feeder = std::make_unique<GroundFeeder>(samples, s.run.ground.dt_s, stream_ticks, s.run.dt, g_stream, *streamed);
     feeder->start();  // before the real-time setup: the feeder thread stays SCHED_OTHER
   }
   LastSampleGround source(s.stream ? static_cast<control::GroundSource&>(*streamed) : *ground);
@@ -239,11 +227,13 @@ int run_node(const Settings& s) {
   const hal::RealtimeReport rt = hal::RealtimeSetup::apply(rq);
   if (!rt.all_applied()) std::fprintf(stderr, "rths-controller: warning: %s\n", rt.warning.data());
 
-  const long expected_ticks = std::lround((record_s + s.controller.ramp_time_s + s.wait_node_s) / s.dt) + 4096;
+  const long expected_ticks = std::lround((record_s + s.run.controller.ramp_time_s + s.wait_node_s) / s.run.dt) + 4096;
   std::vector<std::array<double, 5>> history;
   history.reserve(static_cast<std::size_t>(expected_ticks));
+  // The evaluation's samples (run_evaluation.hpp), reserved here: the loop does not allocate.
+  sim::ControllerRecorder recorder(s.run.model.stories, 1, static_cast<std::size_t>(expected_ticks), s.run.dt);
 
-  hal::AbsoluteTimeTick tick(static_cast<std::uint64_t>(std::llround(s.dt * 1e9)));
+  hal::AbsoluteTimeTick tick(static_cast<std::uint64_t>(std::llround(s.run.dt * 1e9)));
   tick.start();
   hal::LatenessHistogram latency, lateness;  // both over the run only (not the wait for the node)
   std::uint64_t run_ticks = 0, late_ticks = 0, missed = 0;
@@ -251,8 +241,8 @@ int run_node(const Settings& s) {
   std::uint64_t last_send_ns = 0;
   long answered = 0, waited = 0, after = 0;
   bool started = false;
-  const long wait_limit = std::lround(s.wait_node_s / s.dt);
-  const long tail = std::lround((s.controller.ramp_time_s + 0.05) / s.dt);
+  const long wait_limit = std::lround(s.wait_node_s / s.run.dt);
+  const long tail = std::lround((s.run.controller.ramp_time_s + 0.05) / s.run.dt);
   while (true) {
     hal::TickInfo info;
     tick.wait_next(info);
@@ -285,6 +275,7 @@ int run_node(const Settings& s) {
       missed += info.missed_periods;
     }
     if (out.state == control::State::running) peak_residual_s = std::max(peak_residual_s, ctl.residual_delay_s());
+    if (recorder.samples() < static_cast<std::size_t>(expected_ticks)) recorder.record(*node, out.command_m);
     history.push_back({ctl.time_s(), control::as_double(ctl.substructure().displacement()(0)), out.command_m(0),
                        static_cast<double>(static_cast<int>(out.state)), source.last()});
     if (out.state == control::State::completed || out.state == control::State::tripped) {
@@ -300,13 +291,13 @@ int run_node(const Settings& s) {
   const hal::TickStatistics ts = tick.statistics();  // the whole process, wait included
   const auto& fb = node->feedback_sequence();
   const auto& nc = node->counters();
-  nlohmann::json j = analysis::provenance_json("rths-controller", &s.model);
+  nlohmann::json j = analysis::provenance_json("rths-controller", &s.run.model);
   j["interface"] = s.iface;
-  j["dt_s"] = s.dt;
-  j["loop"] = {{"substeps", s.controller.substeps},
-               {"integration_step_s", s.dt * s.controller.substeps},
-               {"command_order", s.controller.substeps > 1 ? nlohmann::json(s.controller.command_order) : nlohmann::json()},
-               {"target_latency_ticks", s.controller.target_latency_ticks},
+  j["dt_s"] = s.run.dt;
+  j["loop"] = {{"substeps", s.run.controller.substeps},
+               {"integration_step_s", s.run.dt * s.run.controller.substeps},
+               {"command_order", s.run.controller.substeps > 1 ? nlohmann::json(s.run.controller.command_order) : nlohmann::json()},
+               {"target_latency_ticks", s.run.controller.target_latency_ticks},
                {"late_blocks", ctl.command_generator().late_blocks()}};
   j["state"] = control::to_string(ctl.state());
   j["tripped"] = ctl.state() == control::State::tripped;
@@ -317,7 +308,7 @@ int run_node(const Settings& s) {
   j["ticks"] = run_ticks;
   j["realtime"] = {{"sched_fifo", rt.fifo_applied}, {"priority", rt.priority}, {"mlockall", rt.memory_locked},
                    {"warning", std::string(rt.warning.data())}};
-  j["timing"] = {{"lateness", stats_us(lateness)}, {"deadline_s", s.controller.deadline_s}, {"deadline_misses", late_ticks}, {"missed_periods", missed},
+  j["timing"] = {{"lateness", stats_us(lateness)}, {"deadline_s", s.run.controller.deadline_s}, {"deadline_misses", late_ticks}, {"missed_periods", missed},
                  {"process_overruns", ts.overruns}, {"sleep_errors", ts.sleep_errors},
                  {"command_to_feedback", stats_us(latency)}};
   j["feedback"] = {{"frames", fb.frames}, {"in_order", fb.in_order}, {"lost_frames", fb.lost_frames}, {"repeated", fb.repeated},
@@ -328,7 +319,7 @@ int run_node(const Settings& s) {
                    {"last_counter", node->feedback_sequence_tracker().previous()}};
   // Bus load, worst case (stuff bits included, IFS not: docs/protocol.md): the per-tick frames at
   // their lengths, every other frame counted as a DLC 6 status frame.
-  const double elapsed = static_cast<double>(ts.ticks) * s.dt;  // the port counts the whole process
+  const double elapsed = static_cast<double>(ts.ticks) * s.run.dt;  // the port counts the whole process
   const double per_tick = protocol::bus_load::classic_frame_bits(protocol::command_length(s.protocol)) * static_cast<double>(port.counters().sent) +
                           protocol::bus_load::classic_frame_bits(protocol::feedback_length(s.protocol)) * static_cast<double>(fb.frames);
   const double others = protocol::bus_load::classic_frame_bits(6) * static_cast<double>(nc.foreign_frames);
@@ -340,11 +331,16 @@ int run_node(const Settings& s) {
   for (const auto& h : history) peak = std::max(peak, std::abs(h[1]));
   j["peak_abs_numerical_disp_m"] = peak;
   j["ground"] = {{"source", s.stream ? "streamed" : "preloaded"}, {"record_samples", samples.size()},
-                 {"record_dt_s", s.ground.dt_s}, {"record_s", record_s}};
+                 {"record_dt_s", s.run.ground.dt_s}, {"record_s", record_s}};
   if (s.stream)
     j["ground"].update({{"stream_capacity", kStreamCapacity}, {"stream_samples", stream_ticks}, {"pushed", feeder->pushed()},
                         {"underruns", g_stream.underruns()}, {"overflows", g_stream.overflows()},
                         {"min_fill", feeder->min_fill()}});
+  // The benchmark's criteria against the same record without delay (docs/cli.md "rths-log evaluate").
+  sim::RunRecord& run = recorder.run();
+  if (ctl.state() == control::State::tripped) run.trip_time_s = ctl.trip_time_s(), run.trip_reason = control::to_string(ctl.trip_reason());
+  sim::set_controller_reference(run, s.run);
+  j["evaluation"] = sim::evaluation_summary(run, s.run.limit ? &*s.run.limit : nullptr);
   if (!s.log_path.empty())
     j["log"] = {{"path", s.log_path}, {"sidecar", sim::candump_sidecar_path(s.log_path)}, {"written", log.written()},
                 {"dropped", log.dropped()}, {"failed", !log_ok}};
@@ -377,10 +373,8 @@ int run(int argc, char** argv) {
              "5 TRIPPED (the summary says why). See docs/cli.md.");
   Settings s;
   analysis::ModelArgument model_arg;
-  std::string limit_path, interlock = "on", compensation = "none";
-  sim::ExcitationOptions excitation;
-  double force_lsb = 0.0, disp_lsb = 0.0, comp_delay = 0.0, deadline = -1.0;
-  analysis::RateOptions rates;
+  sim::ControllerOptions options;
+  double force_lsb = 0.0, disp_lsb = 0.0;
   s.iface = "vcan0";
   // A run plan is a TOML file of the same settings, keyed by option name (docs/cli.md):
   //   model = "examples/paper_2dof.toml"   can = "vcan0"   excitation = "elcentro.csv"   scale-g = 0.5
@@ -389,22 +383,7 @@ int run(int argc, char** argv) {
   app.allow_config_extras(CLI::config_extras_mode::error);
   analysis::add_model_argument(app, model_arg);
   app.add_option("--can", s.iface, "CAN interface")->capture_default_str();
-  sim::add_excitation_options(app, excitation);
-  app.add_option("--dt", s.dt, "Tick [s] (default: the model's dt_s)");
-  app.add_option("--duration-s", s.duration, "Run length [s] (default: the whole record)");
-  app.add_option("--limit", limit_path, "Limit artifact (JSON) from rths-analyze limit; required with --interlock on");
-  app.add_option("--interlock", interlock, "on | off")->capture_default_str();
-  app.add_option("--compensation", compensation, "none | poly:N | adaptive")->capture_default_str();
-  app.add_option("--compensated-delay-s", comp_delay, "poly:N: the delay to compensate");
-  std::string actuator_text;
-  app.add_option("--actuator", actuator_text,
-                 "none | first:T | third:T,FN,ZETA: the actuator's dynamics the controller declares (default: the "
-                 "model's [actuator]); the limit must certify it, and its lag is taken off the delay estimate");
-  app.add_option("--stroke-limit-m", s.controller.envelope.stroke_m, "Stroke limit [m]")->capture_default_str();
-  app.add_option("--velocity-limit-mps", s.controller.envelope.velocity_mps, "Command velocity limit [m/s]")->capture_default_str();
-  app.add_option("--acceleration-limit-mps2", s.controller.envelope.acceleration_mps2, "Command acceleration limit [m/s^2]")
-      ->capture_default_str();
-  app.add_option("--force-limit-n", s.controller.force_limit_N, "Force limit [N]")->capture_default_str();
+  sim::add_controller_options(app, options);
   app.add_option("--force-lsb-n", force_lsb, "Protocol force LSB [N] (default 0.5; both nodes must agree)");
   app.add_option("--displacement-lsb-m", disp_lsb, "Protocol displacement LSB [m] (default 5e-6)");
   app.add_option("--log", s.log_path, "Log every frame sent and received (candump -L format)");
@@ -412,10 +391,6 @@ int run(int argc, char** argv) {
   app.add_option("--history", s.history_path, "Write the time history (CSV)");
   app.add_option("--rt-priority", s.rt_priority, "SCHED_FIFO priority")->capture_default_str();
   app.add_option("--wait-node-s", s.wait_node_s, "How long to wait for the actuator node")->capture_default_str();
-  app.add_option("--deadline-s", deadline,
-                 "Tick compute budget [s]: a tick that computes longer trips deadline_overrun (default: the tick; "
-                 "0: not monitored, e.g. under valgrind)");
-  analysis::add_rate_options(app, rates);
   app.add_flag("--stream", s.stream,
                "Stream the record to the control thread through a ring (StreamedGroundMotion) from a feeder thread, "
                "resampled to the tick, instead of preloading it (262144 samples at most): a record of any length");
@@ -427,47 +402,17 @@ int run(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kBadInput;
   }
-  s.model = analysis::load_model_file(model_arg.path, model_arg.settings);
-  // Given, a value is used or refused, never replaced by the default it resembles (--dt 0).
-  s.dt = app.count("--dt") > 0 ? analysis::require_in_range("--dt", s.dt, analysis::kTimeStepRange) : s.model.integration.dt_s;
-  s.model.integration.dt_s = s.dt;
-  s.ground = sim::load_excitation(app, excitation, s.dt);
-  if (interlock != "on" && interlock != "off") throw BadInput("--interlock must be on or off");
-  s.controller.interlock = interlock == "on";
-  // A tick that computes for longer than its period trips (--deadline-s: another budget, 0 none).
-  if (deadline != -1.0 && (!(deadline >= 0.0) || !std::isfinite(deadline))) throw BadInput("--deadline-s must be >= 0");
-  s.controller.deadline_s = deadline == -1.0 ? s.dt : deadline;
-  if (app.count("--duration-s") > 0) analysis::require_in_range("--duration-s", s.duration, analysis::kRunTimeRange);
+  s.run = sim::resolve_controller_options(app, options, analysis::load_model_file(model_arg.path, model_arg.settings), "rths-controller");
   if (app.count("--wait-node-s") > 0) analysis::require_in_range("--wait-node-s", s.wait_node_s, analysis::kRunTimeRange);
   if (app.count("--rt-priority") > 0 && !(s.rt_priority >= 1 && s.rt_priority <= 99))
     throw BadInput("--rt-priority must be a SCHED_FIFO priority 1..99 (got " + std::to_string(s.rt_priority) + ")");
-  if (const std::string e = analysis::parse_compensation(compensation, s.controller); !e.empty()) throw BadInput(e);
-  if (app.count("--compensated-delay-s") > 0)
-    analysis::require_in_range("--compensated-delay-s", comp_delay, analysis::kActuatorDelayRange);
-  if (s.controller.compensation == control::CompensationMode::polynomial) s.controller.compensated_delay_s = comp_delay;
-  s.controller.actuator = s.model.actuator;
-  if (app.count("--actuator") > 0) {
-    if (const std::string e = analysis::parse_actuator_option("--actuator", actuator_text, s.controller.actuator); !e.empty())
-      throw BadInput(e);
-    if (s.model.actuator_given) std::cerr << analysis::override_note("rths-controller", "--actuator", actuator_text);
-  }
-  if (const std::string e = analysis::check_rate_options(rates); !e.empty()) throw BadInput(e);
-  analysis::apply_rate_options(rates, s.controller);
   if (app.count("--force-lsb-n") > 0)
     s.protocol.scaling.force_lsb_n = analysis::require_in_range("--force-lsb-n", force_lsb, analysis::kForceLsbRange);
   if (app.count("--displacement-lsb-m") > 0)
     s.protocol.scaling.displacement_lsb_m =
         analysis::require_in_range("--displacement-lsb-m", disp_lsb, analysis::kDisplacementLsbRange);
-  if (s.controller.interlock) {
-    if (limit_path.empty()) throw BadInput("--interlock on needs --limit FILE (from rths-analyze limit)");
-    s.limit = analysis::read_limit_file(limit_path);
-    s.limit_path = limit_path;
-  } else if (!limit_path.empty()) {
-    // Refused rather than ignored: nothing would check the file, and it reads as if something had.
-    throw BadInput("--limit is not read with --interlock off: drop it, or turn the interlock on");
-  }
   int n = 0;
-  for (const auto& st : s.model.stories) n += st.mass_from == model::Substructure::numerical;
+  for (const auto& st : s.run.model.stories) n += st.mass_from == model::Substructure::numerical;
   switch (n) {
     case 1: return run_node<1>(s);
     case 2: return run_node<2>(s);

@@ -11,6 +11,9 @@
 //   rths-log dbc [LOG] [--out FILE] [scaling]
 //       the DBC of the protocol (firmware/protocol/rths.dbc) with the factors and identifiers of the
 //       log's rig, for DBC tools (SavvyCAN, cantools, canmatrix, python-can's decoders).
+//   rths-log evaluate RUN --model MODEL [--limit FILE] [loop options] [--out DIR] [--json]
+//       how good a test was (run_evaluation.hpp), from rths-sim's history.csv or from the
+//       controller's log, replayed through the controller (log_replay.hpp); --out: the report.
 // Scaling: a log's sidecar LOG.json (candump_sidecar.hpp), written by rths-controller,
 // rths-actuator and rths-sim with the log, names the rig's profile, identifier offset and LSBs, and
 // every command decodes with them. --force-lsb-n, --displacement-lsb-m and --id-offset are for logs
@@ -49,6 +52,8 @@
 #include "dbc_writer.hpp"
 #include "frame_decoder.hpp"
 #include "limit_file.hpp"
+#include "log_replay.hpp"
+#include "controller_options.hpp"
 #include "model_file.hpp"
 #include "rths/hal/candump_format.hpp"
 #include "rths/hal/linux/socketcan_port.hpp"
@@ -395,25 +400,53 @@ void add_sidecar(nlohmann::json& j, const Decoding& d, const std::string& path) 
                  static_cast<unsigned long long>(sc.frames_written));
 }
 
-// rths-log evaluate: the run's figures (run_evaluation.hpp) as text or JSON.
-int evaluate_run(const std::string& path, const analysis::ModelArgument& model_arg, const std::string& limit_path, const std::string& out_dir,
-                 bool json) {
-  if (!sim::looks_like_history_csv(path)) {
-    // A candump log holds x_c, x_m and the forces, not the target x_t or the floors: those come
-    // from replaying the numerical substructure on the logged forces, which is not built yet.
-    throw BadInput(path + ": not an rths-sim history.csv (time_s,ground_accel_mps2,...); evaluating a CAN log is not "
-                   "supported yet: evaluate the history.csv of the run (rths-sim emulate --out DIR)");
-  }
-  const analysis::FrameModel model = analysis::load_model_file(model_arg.path, model_arg.settings);
+// The options of evaluate that only a CAN log's replay reads.
+constexpr const char* kReplayOnlyOptions[] = {"--excitation", "--scale-g", "--record-units", "--dt", "--duration-s", "--interlock",
+                                             "--compensation", "--compensated-delay-s", "--actuator", "--stroke-limit-m",
+                                             "--velocity-limit-mps", "--acceleration-limit-mps2", "--force-limit-n", "--deadline-s",
+                                             "--substeps", "--command-order", "--target-latency-ticks"};
+
+// rths-log evaluate: the run's figures (run_evaluation.hpp) as text or JSON, from rths-sim's
+// history.csv or from the replay of a controller's CAN log (log_replay.hpp).
+int evaluate_run(const std::string& path, const CLI::App& ev, const analysis::ModelArgument& model_arg, const sim::ControllerOptions& co,
+                 const std::string& out_dir, bool json) {
+  analysis::FrameModel model = analysis::load_model_file(model_arg.path, model_arg.settings);
   std::optional<limit::LimitArtifact> lim;
-  if (!limit_path.empty()) lim = analysis::read_limit_file(limit_path);
-  const sim::RunRecord record = sim::read_history_csv(path, model);
+  std::string limit_path = co.limit_path;
+  sim::RunRecord record;
+  nlohmann::json source;
+  if (sim::looks_like_history_csv(path)) {
+    for (const char* o : kReplayOnlyOptions)
+      if (ev.count(o) > 0)
+        throw BadInput(std::string(o) + " is for a CAN log's replay: " + path + " is a history.csv, which has the run's samples");
+    if (!limit_path.empty()) lim = analysis::read_limit_file(limit_path);
+    record = sim::read_history_csv(path, model);
+    source = {{"format", "history.csv"}};
+  } else {
+    if (ev.count("--excitation") == 0)
+      throw BadInput(path + " is not an rths-sim history.csv, so it is read as a CAN log, whose evaluation replays the controller "
+                     "on it: give the settings rths-controller ran with (--excitation and --scale-g, --limit or --interlock off, "
+                     "and any other loop option it was given)");
+    sim::ControllerSettings cs = sim::resolve_controller_options(ev, co, std::move(model), "rths-log");
+    sim::LogReplay r = sim::replay_controller_log(path, cs);
+    model = std::move(cs.model);
+    lim = std::move(cs.limit);
+    limit_path = cs.limit_path;
+    record = std::move(r.run);
+    source = {{"format", "candump"},
+              {"replay",
+               {{"commands", r.commands}, {"equal", r.exact}, {"within_one_lsb", r.within_lsb},
+                {"max_command_difference_m", r.max_difference_m}, {"frames_read", r.feedback_frames},
+                {"ended_by_logged_trip", r.ended_by_logged_trip}}},
+              {"floors_not_on_the_bus", "physical floors: null"}};
+  }
   sim::Evaluation e;
   if (const std::string why = sim::evaluate(record, sim::evaluation_options(lim ? &*lim : nullptr), e); !why.empty())
     throw BadInput(path + ": " + why);
   nlohmann::json j = analysis::provenance_json("rths-log", &model);
   j["run"] = path;
   j["limit"] = limit_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(limit_path);
+  j["source"] = source;
   j.update(sim::evaluation_json(record, e));
   if (!out_dir.empty()) {
     // The report is made whole, then written as one set: a run that cannot be evaluated never
@@ -508,12 +541,17 @@ int run(int argc, char** argv) {
   scaling(dbc);
   auto* ev = app.add_subcommand("evaluate", "How good a test was: the vRTHS benchmark's J1-J9, spectra, the growth frequency "
                                            "against the limit's omega_cr, the trips");
-  ev->add_option("run", path, "rths-sim's history.csv (its summary.json beside it gives the trip and the divergence)")->required();
+  ev->add_option("run", path,
+                 "rths-sim's history.csv (its summary.json beside it gives the trip and the divergence), or the controller's CAN "
+                 "log (rths-controller --log), replayed through the controller with the settings it ran with")
+      ->required();
   analysis::ModelArgument model_arg;
   ev->add_option("--model", model_arg.path, "The model the run was made with (TOML, or - for standard input)")->required();
   ev->add_option("--set", model_arg.settings, "PATH=VALUE: as for every program that reads a model (docs/cli.md)")->allow_extra_args(false);
-  std::string limit_path;
-  ev->add_option("--limit", limit_path, "The limit artifact the run armed with: its omega_cr, and J1's search to 2 x its largest delay");
+  // A CAN log's replay takes rths-controller's loop options; --limit is read for a history.csv too
+  // (its omega_cr, and J1's search to 2 x its largest delay).
+  sim::ControllerOptions controller_options;
+  sim::add_controller_options(*ev, controller_options, false);
   ev->add_flag("--json", json, "JSON instead of text");
   std::string report_dir;
   ev->add_option("--out", report_dir, "Write the test report here: report.html (self-contained), the figures as PNG and SVG, evaluation.json");
@@ -522,7 +560,7 @@ int run(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (ev->parsed()) return evaluate_run(path, model_arg, limit_path, report_dir, json);
+  if (ev->parsed()) return evaluate_run(path, *ev, model_arg, controller_options, report_dir, json);
   if (dec->parsed()) {
     if (format != "csv" && format != "jsonl") throw BadInput("--format must be csv or jsonl");
     const Decoding d = decoding_for(path, so, true);

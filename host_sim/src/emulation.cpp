@@ -82,11 +82,9 @@ EmulationResult emulate(const EmulationRequest& req) {
   }
 
   // The target: the same run without delay (paper mode; the rig's integrator is the same).
-  EmulationRequest ref = req;
-  ref.mode = EmulationMode::paper;
-  const Histories target = run_once(ref, 0.0, dt, duration, 1e9);
+  const PaperRun target = no_delay_reference(req.model, req.ground, dt);
   Eigen::VectorXd target_peak = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(floors));
-  for (const auto& x : target.floors) target_peak = target_peak.cwiseMax(x.cwiseAbs());
+  for (const auto& x : target.displacement_m) target_peak = target_peak.cwiseMax(x.cwiseAbs());
   const double limit_m = req.divergence_factor * std::max(target_peak.maxCoeff(), 1e-12);
 
   const Histories run = run_once(req, req.delay_s, dt, duration, limit_m);
@@ -101,9 +99,9 @@ EmulationResult emulate(const EmulationRequest& req) {
   for (std::size_t k = 0; k < run.floors.size(); ++k) {
     peak = peak.cwiseMax(run.floors[k].cwiseAbs());
     if (divergence_time < 0.0 && run.floors[k].cwiseAbs().maxCoeff() > limit_m) divergence_time = run.t[k];
-    if (k < target.floors.size() && run.t[k] <= duration + 1e-12) {
-      err2 += (run.floors[k] - target.floors[k]).squaredNorm();
-      ref2 += target.floors[k].squaredNorm();
+    if (k < target.displacement_m.size() && run.t[k] <= duration + 1e-12) {
+      err2 += (run.floors[k] - target.displacement_m[k]).squaredNorm();
+      ref2 += target.displacement_m[k].squaredNorm();
     }
   }
   nlohmann::json& s = res.summary;
@@ -149,12 +147,9 @@ EmulationResult emulate(const EmulationRequest& req) {
   record.time_s = run.t;
   record.ground_accel_mps2 = run.ag;
   record.floors_m.assign(floors, std::vector<double>(run.t.size()));
-  record.reference_m.assign(floors, std::vector<double>(run.t.size(), std::numeric_limits<double>::quiet_NaN()));
   for (std::size_t k = 0; k < run.t.size(); ++k)
-    for (std::size_t f = 0; f < floors; ++f) {
-      record.floors_m[f][k] = run.floors[k](static_cast<Eigen::Index>(f));
-      if (k < target.floors.size()) record.reference_m[f][k] = target.floors[k](static_cast<Eigen::Index>(f));
-    }
+    for (std::size_t f = 0; f < floors; ++f) record.floors_m[f][k] = run.floors[k](static_cast<Eigen::Index>(f));
+  set_reference(record, target.displacement_m);
   if (rig) {
     record.actuators.assign(static_cast<std::size_t>(run.rig.actuators), {});
     for (std::size_t j = 0; j < record.actuators.size(); ++j)
@@ -170,10 +165,7 @@ EmulationResult emulate(const EmulationRequest& req) {
   }
   if (tripped) record.trip_time_s = run.rig.trip_time_s, record.trip_reason = control::to_string(run.rig.trip_reason);
   if (divergence_time >= 0.0) record.divergence_time_s = divergence_time;
-  EvaluationOptions eo = evaluation_options(req.limit ? &*req.limit : nullptr);
-  Evaluation ev;
-  if (const std::string e = evaluate(record, eo, ev); e.empty()) s["evaluation"] = evaluation_json(record, ev);
-  else s["evaluation"] = {{"error", e}};
+  s["evaluation"] = evaluation_summary(record, req.limit ? &*req.limit : nullptr);
 
   std::ostringstream csv;
   csv.precision(9);
@@ -197,7 +189,7 @@ EmulationResult emulate(const EmulationRequest& req) {
     // The same run without delay, where it has the sample (it has no ramp home after the record).
     for (std::size_t j = 0; j < floors; ++j) {
       csv << ',';
-      if (k < target.floors.size()) csv << target.floors[k](static_cast<Eigen::Index>(j));
+      if (k < target.displacement_m.size()) csv << target.displacement_m[k](static_cast<Eigen::Index>(j));
     }
     if (rig) {  // the ratio is empty until a window closed with dissipation
       csv << ',' << run.rig.energy_injected_J[k] << ',';

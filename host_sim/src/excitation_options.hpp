@@ -19,11 +19,11 @@ struct ExcitationOptions {
   std::string units;   // --record-units, "" when not given
 };
 
-inline void add_excitation_options(CLI::App& app, ExcitationOptions& o) {
-  app.add_option("--excitation", o.spec,
+inline void add_excitation_options(CLI::App& app, ExcitationOptions& o, bool required = true) {
+  CLI::Option* e = app.add_option("--excitation", o.spec,
                  "sine-sweep (0.15 g, 1 -> 10 Hz at 0.45 Hz/s) or a record: the project's CSV time_s,accel_g, a PEER "
-                 "NGA .AT2 file, or two columns time and acceleration (then --record-units)")
-      ->required();
+                 "NGA .AT2 file, or two columns time and acceleration (then --record-units)");
+  if (required) e->required();
   app.add_option("--scale-g", o.scale_g, "Scale the record to this peak ground acceleration [g]");
   app.add_option("--record-units", o.units,
                  "g | m/s2 | cm/s2: the acceleration units of a two-column record (a CSV or .AT2 file says its own)");

@@ -59,3 +59,12 @@ PaperRun run_paper_mode(const analysis::FrameMatrices& f, double dt, double lamb
 }
 
 }  // namespace rths::sim
+
+namespace rths::sim {
+
+PaperRun no_delay_reference(const analysis::FrameModel& model, const GroundMotion& ground, double dt_s) {
+  return run_paper_mode(analysis::assemble_frame(model.stories), dt_s, model.integration.lambda, 0.0,
+                        [&](double t) { return accel_at(ground, t); }, ground.duration_s(), 1e9);
+}
+
+}  // namespace rths::sim

@@ -8,7 +8,9 @@
 #include <functional>
 #include <vector>
 
+#include "excitation.hpp"
 #include "frame_matrices.hpp"
+#include "model_file.hpp"
 
 namespace rths::sim {
 
@@ -25,5 +27,10 @@ struct PaperRun {
 // exceeds divergence_limit_m. Preconditions: dt_s > 0, lambda > 0, delay_s >= 0.
 PaperRun run_paper_mode(const analysis::FrameMatrices& f, double dt_s, double lambda, double delay_s,
                         const std::function<double(double)>& ground, double duration_s, double divergence_limit_m);
+
+// The reference every evaluation compares a run with (run_evaluation.hpp): the same excitation on
+// the whole frame, the specimen as modelled, with no delay, at the run's tick dt_s, over the
+// record. One definition for rths-sim, rths-controller and the replay of a log.
+PaperRun no_delay_reference(const analysis::FrameModel& model, const GroundMotion& ground, double dt_s);
 
 }  // namespace rths::sim

@@ -25,6 +25,7 @@ ErrorRatios error_ratios(const std::vector<double>& a, const std::vector<double>
   double e2 = 0.0, b2 = 0.0, emax = 0.0, bmax = 0.0;
   for (std::size_t k = 0; k < a.size(); ++k) {
     if (std::isnan(b[k])) continue;
+    if (std::isnan(a[k])) return {};  // a floor the record does not have (not on the bus): unknown
     const double e = a[k] - b[k];
     e2 += e * e;
     b2 += b[k] * b[k];
@@ -115,6 +116,19 @@ Spectrum amplitude_spectrum(const double* s, std::size_t n, double dt) {
   return out;
 }
 
+nlohmann::json evaluation_summary(const RunRecord& run, const limit::LimitArtifact* limit) {
+  Evaluation e;
+  if (const std::string why = evaluate(run, evaluation_options(limit), e); !why.empty()) return {{"error", why}};
+  return evaluation_json(run, e);
+}
+
+void set_reference(RunRecord& run, const std::vector<Eigen::VectorXd>& floors) {
+  const std::size_t n = run.time_s.size();
+  run.reference_m.assign(run.floors_m.size(), std::vector<double>(n, kNaN));
+  for (std::size_t k = 0; k < n && k < floors.size(); ++k)
+    for (std::size_t f = 0; f < run.reference_m.size(); ++f) run.reference_m[f][k] = floors[k](static_cast<Eigen::Index>(f));
+}
+
 std::vector<model::InterfaceFloors> imposed_floors(const std::vector<model::Story>& stories) {
   std::vector<model::InterfaceFloors> r;
   for (std::size_t i = 0; i < stories.size(); ++i)
@@ -160,9 +174,16 @@ std::string evaluate(const RunRecord& run, const EvaluationOptions& opt, Evaluat
     const ErrorRatios tracking = error_ratios(a.measured_m, a.target_m);
     e.J2 = tracking.rms;
     e.J3 = tracking.peak;
-    const ErrorRatios vs_reference = error_ratios(a.measured_m, interface_history(run, j, run.reference_m));
+    const std::vector<double> ref = interface_history(run, j, run.reference_m);
+    const ErrorRatios vs_reference = error_ratios(a.measured_m, ref);
     e.J4 = vs_reference.rms;
     e.J5 = vs_reference.peak;
+    double peak = 0.0, ref_peak = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      peak = std::max(peak, std::abs(a.measured_m[k]));
+      if (!std::isnan(ref[k])) ref_peak = std::max(ref_peak, std::abs(ref[k]));
+    }
+    e.peak_displacement_error_ratio = ref_peak > 0.0 ? (peak - ref_peak) / ref_peak : kNaN;
     e.tracking_indicator_m2.assign(n, 0.0);
     double A = 0.0, TA = 0.0;
     for (std::size_t k = 0; k + 1 < n; ++k) {
@@ -196,8 +217,7 @@ std::string evaluate(const RunRecord& run, const EvaluationOptions& opt, Evaluat
   // The spectrum of the test: up to the first event (after a trip the actuator ramps home, after
   // a divergence the numbers are the integrator's, not the structure's).
   const std::vector<double> x = run.actuators.empty() ? interface_history(run, 0, run.floors_m) : run.actuators[0].measured_m;
-  std::optional<double> event = run.divergence_time_s;
-  if (run.trip_time_s && (!event || *run.trip_time_s < *event)) event = run.trip_time_s;
+  const std::optional<double> event = first_event_s(run);
   const auto index_after = [&](double t) {
     return static_cast<std::size_t>(std::upper_bound(run.time_s.begin(), run.time_s.end(), t) - run.time_s.begin());
   };
@@ -235,6 +255,7 @@ nlohmann::json evaluation_json(const RunRecord& run, const Evaluation& e) {
                   {"J5", per_actuator(&ActuatorEvaluation::J5)},     {"J6", number_or_null(e.J6)},
                   {"J7", number_or_null(e.J7)},                      {"J8", number_or_null(e.J8)},
                   {"J9", number_or_null(e.J9)}};
+  j["peak_displacement_error_ratio"] = per_actuator(&ActuatorEvaluation::peak_displacement_error_ratio);
   j["j6_j9_floors"] = {{"J6_J8", e.J6_J8_floor > 0 ? nlohmann::json(e.J6_J8_floor) : nlohmann::json(nullptr)},
                        {"J7_J9", e.J7_J9_floor > 0 ? nlohmann::json(e.J7_J9_floor) : nlohmann::json(nullptr)}};
   nlohmann::json floors = nlohmann::json::array();

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
 #include "rths/limit/limit_artifact.hpp"
@@ -41,6 +42,14 @@ struct RunRecord {
   bool events_known = true;  // false: nothing says whether the run tripped or diverged (trips: null)
 };
 
+// The run's first event: the trip or the divergence, whichever came first (none: the run had
+// neither). The spectra stop there, and the report's time axes end 2 s after it.
+inline std::optional<double> first_event_s(const RunRecord& run) {
+  std::optional<double> event = run.divergence_time_s;
+  if (run.trip_time_s && (!event || *run.trip_time_s < *event)) event = run.trip_time_s;
+  return event;
+}
+
 struct EvaluationOptions {
   double max_lag_s = 0.0;                // J1 searches lags 0 .. this; 0: 50 samples (the benchmark's)
   std::optional<double> omega_cr_rad_s;  // the limit's, reported beside the growth frequency
@@ -58,6 +67,8 @@ struct ActuatorEvaluation {
   double J3 = 0.0;    // max|x_m - x_t| / max|x_t|
   double J4 = 0.0;    // RMS(x_m - ref) / RMS(ref), ref the reference's displacement at this interface
   double J5 = 0.0;    // max|x_m - ref| / max|ref|
+  // The paper's Table 6: (max|x_m| - max|ref|) / max|ref|, the peaks' difference (signed).
+  double peak_displacement_error_ratio = 0.0;
   std::vector<double> tracking_indicator_m2;  // TI(t) = (TA - A) / 2 (see evaluate())
 };
 
@@ -99,7 +110,7 @@ struct Evaluation {
 //       anything grows: none.
 std::string evaluate(const RunRecord& run, const EvaluationOptions& opt, Evaluation& out);
 
-// {"metrics": {"J1_s", "J2", ..., "J9"}, "floors": [...], "dominant_frequency_rad_s",
+// {"metrics": {"J1_s", "J2", ..., "J9"}, "peak_displacement_error_ratio", "floors": [...], "dominant_frequency_rad_s",
 // "growth_frequency_rad_s", "omega_cr_rad_s", "trips": [...], "j6_j9_floors", "reference"}: a
 // number per J where the run has one actuator, a list per actuator where it has several, null
 // where the run has none (J1-J5 of a paper-mode run, J6-J9 without the floors).
@@ -109,6 +120,15 @@ nlohmann::json evaluation_json(const RunRecord& run, const Evaluation& e);
 // zero-padded to a power of two, amplitudes corrected for the window's gain (a sine of amplitude
 // a shows a peak of about a). Empty for n < 4. Cost: O(N log N), N the padded length.
 Spectrum amplitude_spectrum(const double* s, std::size_t n, double dt);
+
+// The "evaluation" of a run's summary (rths-sim, rths-controller): evaluation_json() with the
+// options of the limit it armed with, or {"error": why} when the record cannot be evaluated.
+nlohmann::json evaluation_summary(const RunRecord& run, const limit::LimitArtifact* limit);
+
+// Sets run.reference_m from the reference's floors per sample: sample k of the run against sample
+// k of the reference (both at the run's tick from t = 0), NaN past the reference's end (a ramp
+// home after the record). Precondition: run.floors_m sized, each vector of the floors' count.
+void set_reference(RunRecord& run, const std::vector<Eigen::VectorXd>& floors);
 
 // J1's search and the omega_cr to compare with, from the limit the run armed with (none: the
 // benchmark's 50 samples). Lags run to 2 x the limit's largest delay (tau_cr, or the last stable

@@ -57,6 +57,11 @@ std::string compensation_text(const nlohmann::json& c) {
 }
 
 // The event lines every time plot carries: the trip and the divergence, red, labelled.
+// False for a floor the record has no sample of (a physical floor of a CAN log's replay).
+bool floor_recorded(const RunRecord& run, std::size_t f) {
+  return std::any_of(run.floors_m[f].begin(), run.floors_m[f].end(), [](double x) { return !std::isnan(x); });
+}
+
 std::string event_marks(const RunRecord& run) {
   std::string s;
   int n = 1;
@@ -84,8 +89,7 @@ analysis::OutputFiles run_report(const RunRecord& run, const Evaluation& e, cons
   const double end_s = run.time_s.back();
   // After a trip or a divergence the time plots end 2 s later: the actuator ramping home over the
   // rest of the record would squeeze the test into a sliver.
-  std::optional<double> event = run.divergence_time_s;
-  if (run.trip_time_s && (!event || *run.trip_time_s < *event)) event = run.trip_time_s;
+  const std::optional<double> event = first_event_s(run);
   const double plot_end_s = event ? std::min(end_s, *event + 2.0) : end_s;
   // Fixed margins: the panels of a figure, and the figures of the page, line up whatever their
   // keys' widths.
@@ -225,10 +229,16 @@ analysis::OutputFiles run_report(const RunRecord& run, const Evaluation& e, cons
 
   {
     std::string b = xrange + marks + "set xlabel 'time [s]'\nset ylabel 'floor displacement [m]'\nset title 'every floor against the reference (dashed: the same excitation without delay)'\nplot ";
-    for (std::size_t f = 0; f < F; ++f)
-      b += (f ? ", " : "") + std::string("'report_floors.csv' skip 1 using 1:") + std::to_string(2 + 2 * f) + " with lines lw 1.5 lc " +
-           std::to_string(f + 1) + " title " + gp_quote("floor " + std::to_string(f + 1)) + ", '' skip 1 using 1:" + std::to_string(3 + 2 * f) +
-           " with lines dt 2 lc " + std::to_string(f + 1) + " title " + gp_quote("floor " + std::to_string(f + 1) + ", reference");
+    for (std::size_t f = 0; f < F; ++f) {
+      const std::string name = "floor " + std::to_string(f + 1);
+      if (floor_recorded(run, f))
+        b += (f ? ", " : "") + std::string("'report_floors.csv' skip 1 using 1:") + std::to_string(2 + 2 * f) + " with lines lw 1.5 lc " +
+             std::to_string(f + 1) + " title " + gp_quote(name) + ", ''";
+      else
+        b += (f ? ", " : "") + std::string("'report_floors.csv'");
+      b += " skip 1 using 1:" + std::to_string(3 + 2 * f) + " with lines dt 2 lc " + std::to_string(f + 1) + " title " +
+           gp_quote(name + ", reference" + (floor_recorded(run, f) ? "" : " (the run's: not recorded)"));
+    }
     add_plot("floors", 1100, 450, b + "\n");
   }
   {
@@ -276,6 +286,12 @@ analysis::OutputFiles run_report(const RunRecord& run, const Evaluation& e, cons
                html_escape(j.value("model_sha256", std::string())) + ")");
   row("run", html_escape(c.run_path) + ": " + std::to_string(n) + " samples at " + gp_number((run.time_s[1] - run.time_s[0]) * 1e3, 6) +
              " ms over " + gp_number(end_s - run.time_s.front(), 6) + " s, " + std::to_string(R) + " actuator(s)");
+  if (const nlohmann::json& src = c.evaluation.value("source", nlohmann::json()); src.is_object() && src.value("format", "") == "candump") {
+    const nlohmann::json& r = src["replay"];
+    row("source", "a CAN log, replayed through the controller with the settings it ran with: " + r["commands"].dump() +
+                      " commands, " + r["equal"].dump() + " equal to the logged ones byte for byte, " + r["within_one_lsb"].dump() +
+                      " within one LSB; physical floors are not on the bus");
+  }
   if (c.limit != nullptr) {
     const nlohmann::json lj = analysis::limit_to_json(*c.limit, nlohmann::json::object());
     row("limit", html_escape(c.limit_path) + ": method " + html_escape(lj["method"].get<std::string>()) + ", tau_cr " +
@@ -297,13 +313,22 @@ analysis::OutputFiles run_report(const RunRecord& run, const Evaluation& e, cons
   metric("J3", 100, " %", "max|x_m &minus; x_t| / max|x_t|: peak tracking");
   metric("J4", 100, " %", "RMS error of the interface displacement against the reference");
   metric("J5", 100, " %", "peak error of the interface displacement against the reference");
+  h << "<tr><td>peak displacement error</td><td>" << cell(j["peak_displacement_error_ratio"], 100, 4, " %")
+    << "</td><td>(max|x_m| &minus; max|ref|) / max|ref|: the peaks' difference, as the paper's Table 6 gives it</td></tr>\n";
   const std::string f1 = j["j6_j9_floors"]["J6_J8"].is_null() ? "&ndash;" : j["j6_j9_floors"]["J6_J8"].dump();
   const std::string f2 = j["j6_j9_floors"]["J7_J9"].is_null() ? "&ndash;" : j["j6_j9_floors"]["J7_J9"].dump();
   const std::string none = "a floor no actuator imposes: this frame has no ";
-  metric("J6", 100, " %", j["j6_j9_floors"]["J6_J8"].is_null() ? none + "such floor" : "RMS error of floor " + f1 + " against the reference");
-  metric("J7", 100, " %", j["j6_j9_floors"]["J7_J9"].is_null() ? none + "second one" : "RMS error of floor " + f2 + " against the reference");
-  metric("J8", 100, " %", j["j6_j9_floors"]["J6_J8"].is_null() ? none + "such floor" : "peak error of floor " + f1 + " against the reference");
-  metric("J9", 100, " %", j["j6_j9_floors"]["J7_J9"].is_null() ? none + "second one" : "peak error of floor " + f2 + " against the reference");
+  // A physical floor of a CAN log's replay: no frame carries it.
+  const auto unrecorded = [&](const nlohmann::json& floor) {
+    return !floor.is_null() && !floor_recorded(run, floor.get<std::size_t>() - 1)
+               ? " (floor " + floor.dump() + " is not recorded: a physical floor, which no frame carries)"
+               : std::string();
+  };
+  const std::string u1 = unrecorded(j["j6_j9_floors"]["J6_J8"]), u2 = unrecorded(j["j6_j9_floors"]["J7_J9"]);
+  metric("J6", 100, " %", j["j6_j9_floors"]["J6_J8"].is_null() ? none + "such floor" : "RMS error of floor " + f1 + " against the reference" + u1);
+  metric("J7", 100, " %", j["j6_j9_floors"]["J7_J9"].is_null() ? none + "second one" : "RMS error of floor " + f2 + " against the reference" + u2);
+  metric("J8", 100, " %", j["j6_j9_floors"]["J6_J8"].is_null() ? none + "such floor" : "peak error of floor " + f1 + " against the reference" + u1);
+  metric("J9", 100, " %", j["j6_j9_floors"]["J7_J9"].is_null() ? none + "second one" : "peak error of floor " + f2 + " against the reference" + u2);
   h << "<tr><td>dominant frequency</td><td>" << cell(j["dominant_frequency_rad_s"], 1, 5, " rad/s") << "</td><td>largest peak of the interface displacement's spectrum, up to the first trip or divergence</td></tr>\n";
   h << "<tr><td>growth frequency</td><td>" << cell(j["growth_frequency_rad_s"], 1, 5, " rad/s")
     << "</td><td>the same over the 2 s before a divergence or a trip of a motion monitor; the limit's omega_cr: " << cell(j["omega_cr_rad_s"], 1, 5, " rad/s")

@@ -59,7 +59,7 @@ def recompute(history, stories_imposed, max_lag):
         m = np.ones(len(a), bool) if mask is None else mask
         return float(np.max(np.abs(a[m] - b[m])) / np.max(np.abs(b[m])))
 
-    J = {k: [] for k in ("J1_s", "J2", "J3", "J4", "J5")}
+    J = {k: [] for k in ("J1_s", "J2", "J3", "J4", "J5", "peak_displacement_error_ratio")}
     for j, (plus, minus) in enumerate(stories_imposed, start=1):
         if f"target{j}_m" not in col:
             break
@@ -72,6 +72,7 @@ def recompute(history, stories_imposed, max_lag):
         rif = ref[plus - 1] - (ref[minus - 1] if minus else 0.0)
         J["J4"].append(rms_ratio(xm, rif, ok))
         J["J5"].append(peak_ratio(xm, rif, ok))
+        J["peak_displacement_error_ratio"].append(float((np.max(np.abs(xm)) - np.max(np.abs(rif[ok]))) / np.max(np.abs(rif[ok]))))
     out = {k: (None if not v else v[0] if len(v) == 1 else v) for k, v in J.items()}
     imposed = {p for p, m in stories_imposed if m == 0}
     others = [f for f in range(1, floors + 1) if f not in imposed][:2]
@@ -92,6 +93,8 @@ def evaluate(name, model, imposed, sim_args, limit=None, max_lag=49):
     mine = recompute(os.path.join(out, "history.csv"), imposed, max_lag)
     for k in ("J1_s", "J2", "J3", "J4", "J5", "J6", "J7", "J8", "J9"):
         check(close(ours["metrics"][k], mine[k], 1e-9), f"{name}: {k} = {ours['metrics'][k]} (numpy {mine[k]})")
+    k = "peak_displacement_error_ratio"
+    check(close(ours[k], mine[k], 1e-9), f"{name}: {k} = {ours[k]} (numpy {mine[k]})")
     summary = json.load(open(os.path.join(out, "summary.json")))["evaluation"]
     # rths-sim computes from its doubles, history.csv holds 9 digits: the same to about 1e-7.
     check(all(close(summary["metrics"][k], ours["metrics"][k], 1e-5) for k in ours["metrics"] if k != "J1_s")

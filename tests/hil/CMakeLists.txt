@@ -54,6 +54,13 @@ add_test(NAME hil.table5
 # a clean clone has no timing history of its own (Testing/Temporary/CTestCostData.txt).
 set_tests_properties(hil.table5 PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm COST 600)
 
+# Issue 19 over vcan: J1 of HIL runs at three delays, each controller log replayed by rths-log
+# evaluate (the same commands, the same J1-J5 as the controller's summary), and a virtual Table 6
+# (C-1, C-4, C-6, C-10 at 22/2048 s) evaluated from the logs: one boot, 11 runs (docs/validation.md).
+add_test(NAME hil.evaluation
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/evaluation_hil.py" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/evaluation")
+set_tests_properties(hil.evaluation PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm COST 400)
+
 # run-in-vm.sh --mode native|auto, tested on a kernel that has vcan: inside the VM.
 add_test(NAME hil.native_mode
   COMMAND bash "${_vm}/native_mode.sh" --work "${CMAKE_CURRENT_BINARY_DIR}/native_mode")

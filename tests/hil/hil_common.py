@@ -128,6 +128,22 @@ def run_vm(work_dir, lines, files, timeout=900):
     return os.path.join(work_dir, "vm", "files")
 
 
+def model_file(work, mass, servo_s=0.0):
+    """The experiment frame with the numerical mass mN = `mass` (and, with `servo_s`, a first-order
+    servo in its [actuator] table) as a file in `work`, for the programs in the VM."""
+    src = open(os.path.join(ROOT, "examples", "experiment_frame.toml")).read()
+    text = src.replace("mass_kg = 5.28                # mN", f"mass_kg = {mass}                # mN", 1)
+    if text == src:
+        sys.exit("examples/experiment_frame.toml has no 'mass_kg = 5.28 # mN' line")
+    name = f"frame_mN{mass:g}.toml"
+    if servo_s > 0.0:
+        text += f'\n[actuator]\ndynamics = "first-order"\ntime_constant_s = {servo_s!r}\n'
+        name = f"frame_mN{mass:g}_servo.toml"
+    path = os.path.join(work, name)
+    open(path, "w").write(text)
+    return path
+
+
 def rths_analyze(bin_dir, *args):
     return subprocess.run([f"{bin_dir}/analysis_tool/rths-analyze", *args], check=True, capture_output=True, text=True).stdout
 

@@ -22,23 +22,9 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from hil_common import DT, ROOT, SCALE, load_json, rig_pair, rths_analyze, run_vm  # noqa: E402
+from hil_common import DT, SCALE, load_json, model_file, rig_pair, rths_analyze, run_vm  # noqa: E402
 
 DURATION = 6.0
-
-
-def model_file(work, mass, servo_s=0.0):
-    src = open(os.path.join(ROOT, "examples", "experiment_frame.toml")).read()
-    text = src.replace("mass_kg = 5.28                # mN", f"mass_kg = {mass}                # mN", 1)
-    if text == src:
-        sys.exit("table5_hil.py: examples/experiment_frame.toml has no 'mass_kg = 5.28 # mN' line")
-    name = f"frame_mN{mass:g}.toml"
-    if servo_s > 0.0:
-        text += f'\n[actuator]\ndynamics = "first-order"\ntime_constant_s = {servo_s!r}\n'
-        name = f"frame_mN{mass:g}_servo.toml"
-    path = os.path.join(work, name)
-    open(path, "w").write(text)
-    return path
 
 
 def tau_cr(bin_dir, model):

@@ -5,8 +5,10 @@ headless Chromium (Debian's chromium) with no console message, and the screensho
 A tripped run's report shows the trip (in its table, and marked on every time plot); a garbage
 run gives exit 2 and no report. The screenshots stay in WORK_DIR to be looked at.
 Usage: check_report.py RTHS_SIM RTHS_LOG RTHS_ANALYZE SOURCE_DIR WORK_DIR"""
+import json
 import os
 import re
+import shutil
 import struct
 import subprocess
 import sys
@@ -113,6 +115,39 @@ for name, extra in cases.items():
         check(len(marked) == 5, f"tripped: every time plot marks the trip ({', '.join(marked)})")
     else:
         check("None: the run neither tripped nor diverged." in html, "stable: the report says there was no trip")
+
+# The CAN log of a tripped bus-mode run, evaluated by replaying the controller on it: the report
+# shows the trip. The same log cut in the middle of a line, and garbage: exit 2, no report.
+bus_log = os.path.join(work, "tripped_bus", "controller.log")
+os.makedirs(os.path.dirname(bus_log), exist_ok=True)
+bench = ["--force-lsb-n", "0.002", "--displacement-lsb-m", "2e-6"]
+run(sim, "emulate", paper, "--excitation", record, "--scale-g", "0.5", "--dt", str(1 / 2048), "--mode", "bus", "--delay-s", "0.0075",
+    "--limit", limit, *bench, "--can-log", bus_log, "--out", os.path.join(work, "tripped_bus"))
+replay = ["--model", paper, "--excitation", record, "--scale-g", "0.5", "--dt", str(1 / 2048), "--limit", limit]
+rep = os.path.join(work, "tripped_log_report")
+r = run(log, "evaluate", bus_log, *replay, "--out", rep)
+html = self_contained(os.path.join(rep, "report.html"), "tripped_log")
+check("TRIPPED: delay_limit" in html, "tripped log: the report's table names the trip")
+ev = json.load(open(os.path.join(rep, "evaluation.json")))
+check(ev["source"]["format"] == "candump" and ev["source"]["replay"]["equal"] == ev["source"]["replay"]["commands"],
+      f"tripped log: every command replayed byte for byte ({ev['source']['replay']})")
+px = screenshot(os.path.join(rep, "report.html"), "tripped_log")
+check(float(np.mean(np.any(px < 200, axis=2))) > 0.03, "tripped log: the screenshot is not blank")
+text = open(bus_log, "rb").read()
+cut = os.path.join(work, "cut.log")
+with open(cut, "wb") as f:
+    f.write(text[: len(text) // 2 + 7])
+shutil.copy(bus_log + ".json", cut + ".json")
+rep = os.path.join(work, "cut_report")
+r = run(log, "evaluate", cut, *replay, "--out", rep, expect=2)
+check("cut.log" in r.stderr and not os.path.exists(rep), f"cut log: exit 2, no report: {r.stderr.strip()}")
+noise = os.path.join(work, "noise.log")
+with open(noise, "wb") as f:
+    f.write(bytes((i * 37 + 11) % 256 for i in range(4096)))
+shutil.copy(bus_log + ".json", noise + ".json")  # a sidecar, so that it is the lines that are refused
+rep = os.path.join(work, "noise_report")
+r = run(log, "evaluate", noise, *replay, "--out", rep, expect=2)
+check("noise.log" in r.stderr and not os.path.exists(rep), f"garbage log: exit 2, no report: {r.stderr.strip()}")
 
 # A garbage run: exit 2, a clear message, no report.
 garbage = os.path.join(work, "garbage.csv")
