@@ -14,6 +14,7 @@
 #include "generated_models.hpp"
 #include "lifted_loop.hpp"
 #include "methods.hpp"
+#include "partitions.hpp"
 #include "stable_delays.hpp"
 #include "sweep.hpp"
 
@@ -120,6 +121,18 @@ int main(int argc, char** argv) {
         }
     });
     std::printf("  poly:1 chart, %d x %d points to 18.66 ms: %.1f ms\n", points, points, chart.median_ms);
+  }
+  // 5. Where to cut (issue 20): every top block and single tested column of a 50-storey uniform
+  // frame (99 partitions), all four methods with the critical modes traced, as `partition` runs.
+  {
+    const FrameModel m = make_uniform_frame(50, 1);
+    const auto methods = select_methods(std::nullopt, 1, 1.0 / 2048);
+    const std::vector<Partition> parts = runnable_partitions(m.stories.size(), 0);
+    std::vector<PartitionResult> rows;
+    const Timing t = time_ms(quick ? 1 : 3, [&] { rows = analyse_partitions(m, parts, methods); });
+    std::printf("partition, 50-storey uniform frame: %zu partitions x %zu methods in %.1f (%.1f) ms\n", parts.size(), methods.size(),
+                t.median_ms, t.min_ms);
+    sink = sink + rows.front().ranking_tau_s;
   }
   return sink > 0.0 ? 0 : 1;
 }

@@ -34,10 +34,10 @@ TMatrices characteristic(const LoopModel& L, const DelayModel& d, cd x, double t
   return t;
 }
 
-// Scale of the pole positions in x: the largest undelayed pole.
-double pole_scale(const LoopModel& L) {
+// Scale of the pole positions in x: the largest of the undelayed local poles.
+double pole_scale_of(const std::vector<cd>& local_poles) {
   double s = 0.0;
-  for (const cd& p : undelayed_local_poles(L)) s = std::max(s, std::abs(p));
+  for (const cd& p : local_poles) s = std::max(s, std::abs(p));
   return std::max(s, 1e-12);
 }
 
@@ -96,9 +96,15 @@ cd root_sensitivity(const LoopModel& L, const DelayModel& d, cd sigma, double ta
   return L.domain == Domain::discrete ? L.dt_s * dx : dx;
 }
 
+double pole_scale(const LoopModel& L) { return pole_scale_of(undelayed_local_poles(L)); }
+
 std::optional<cd> continue_root(const LoopModel& L, const DelayModel& d, cd sigma, double tau_from,
                                 double tau_to) {
-  const double scale = pole_scale(L);
+  return continue_root(L, d, sigma, tau_from, tau_to, pole_scale(L));
+}
+
+std::optional<cd> continue_root(const LoopModel& L, const DelayModel& d, cd sigma, double tau_from,
+                                double tau_to, double scale) {
   const double span = tau_to - tau_from;
   cd x = to_local(L, sigma);
   double tau = tau_from;
@@ -132,18 +138,33 @@ double equivalent_damping(const LoopModel& L, cd sigma) {
   return -lr / std::sqrt(lr * lr + th * th);
 }
 
-std::vector<cd> inherent_mode_poles(const LoopModel& L) {
+namespace {
+
+// The inherent modes' poles from the undelayed poles: the upper half plane, by natural frequency.
+std::vector<cd> mode_poles_of(const LoopModel& L, const std::vector<cd>& undelayed) {
   std::vector<cd> poles;
-  for (const cd& p : undelayed_poles(L))
+  for (const cd& p : undelayed)
     if (p.imag() > 0.0) poles.push_back(p);
   std::sort(poles.begin(), poles.end(),
             [&](cd a, cd b) { return pole_frequency(L, a) < pole_frequency(L, b); });
   return poles;
 }
 
+// inherent_mode_of() against the modes' poles, computed once per loop.
+int inherent_mode_among(const LoopModel& L, const std::vector<cd>& poles, cd sigma, double* mode_hz);
+
+}  // namespace
+
+std::vector<cd> inherent_mode_poles(const LoopModel& L) { return mode_poles_of(L, undelayed_poles(L)); }
+
 int inherent_mode_of(const LoopModel& L, cd sigma, double* mode_hz) {
+  return inherent_mode_among(L, inherent_mode_poles(L), sigma, mode_hz);
+}
+
+namespace {
+
+int inherent_mode_among(const LoopModel& L, const std::vector<cd>& poles, cd sigma, double* mode_hz) {
   // Compared in the local variable: near z = 1 every discrete pole is within w dt of the others.
-  const std::vector<cd> poles = inherent_mode_poles(L);
   const cd x = to_local(L, sigma);
   int best = 0;
   double best_dist = std::numeric_limits<double>::infinity();
@@ -160,10 +181,8 @@ int inherent_mode_of(const LoopModel& L, cd sigma, double* mode_hz) {
   return best;
 }
 
-namespace {
-
 // tau_cr of one delay model from the loop's boundary crossings (shared by every model of the loop).
-CriticalDelayResult from_crossings(const LoopModel& L, bool stable_without_delay,
+CriticalDelayResult from_crossings(const LoopModel& L, bool stable_without_delay, const std::vector<cd>& mode_poles, double scale,
                                    const std::vector<BoundaryCrossing>& crossings, const DelayModel& method,
                                    double lambda, const CriticalDelayOptions& opt) {
   CriticalDelayResult res;
@@ -225,8 +244,8 @@ CriticalDelayResult from_crossings(const LoopModel& L, bool stable_without_delay
   res.direction = first.direction;
   res.rate = first.rate;
   if (opt.trace_mode) {
-    if (const auto origin = continue_root(L, method, first.sigma, first.tau_s, 0.0))
-      res.critical_mode = inherent_mode_of(L, *origin, &res.critical_mode_hz);
+    if (const auto origin = continue_root(L, method, first.sigma, first.tau_s, 0.0, scale))
+      res.critical_mode = inherent_mode_among(L, mode_poles, *origin, &res.critical_mode_hz);
   }
   return res;
 }
@@ -278,6 +297,8 @@ std::vector<CriticalDelayResult> critical_delays(const FrameMatrices& f, const s
     double dt;
     LoopModel model;
     bool stable;
+    std::vector<cd> mode_poles;  // the undelayed poles of the inherent modes: one eigen-solve per loop
+    double scale;                // pole_scale(): the largest undelayed local pole
     std::vector<BoundaryCrossing> crossings;
   };
   std::vector<Loop> loops;
@@ -289,12 +310,16 @@ std::vector<CriticalDelayResult> critical_delays(const FrameMatrices& f, const s
     auto it = std::find_if(loops.begin(), loops.end(), [&](const Loop& l) { return l.domain == m.domain && l.dt == dt; });
     if (it == loops.end()) {
       LoopModel L = m.domain == Domain::continuous ? continuous_loop(f) : discrete_loop(f, dt, lambda);
-      const bool st = undelayed_stable(L);
+      std::vector<cd> local = undelayed_local_poles(L);
+      const bool st = std::all_of(local.begin(), local.end(), [&](cd x) { return boundary_distance(L, x) < 0.0; });
+      const double scale = pole_scale_of(local);
+      for (cd& p : local) p = from_local(L, p);
+      std::vector<cd> modes = mode_poles_of(L, local);
       std::vector<BoundaryCrossing> xs = st ? boundary_crossings(L) : std::vector<BoundaryCrossing>{};
-      loops.push_back({m.domain, dt, std::move(L), st, std::move(xs)});
+      loops.push_back({m.domain, dt, std::move(L), st, std::move(modes), scale, std::move(xs)});
       it = std::prev(loops.end());
     }
-    out.push_back(from_crossings(it->model, it->stable, it->crossings, m, lambda, opt));
+    out.push_back(from_crossings(it->model, it->stable, it->mode_poles, it->scale, it->crossings, m, lambda, opt));
   }
   return out;
 }

@@ -84,6 +84,14 @@ std::vector<CriticalDelayResult> critical_delays(const FrameMatrices& f, const s
 std::optional<std::complex<double>> continue_root(const LoopModel& L, const DelayModel& d,
                                                   std::complex<double> sigma, double tau_from,
                                                   double tau_to);
+// The scale of the pole positions in the local variable: the largest undelayed local pole's
+// magnitude (an eigen-solve of the undelayed loop).
+double pole_scale(const LoopModel& L);
+// continue_root() with that scale given: the one above finds it with an eigen-solve of its own
+// per call, which a caller continuing many roots of one loop does once.
+std::optional<std::complex<double>> continue_root(const LoopModel& L, const DelayModel& d,
+                                                  std::complex<double> sigma, double tau_from,
+                                                  double tau_to, double pole_scale);
 
 // Sensitivity of a simple root sigma of det T(sigma, tau): d sigma / d tau.
 std::complex<double> root_sensitivity(const LoopModel& L, const DelayModel& d, std::complex<double> sigma,

@@ -148,6 +148,7 @@ LocusData compute_locus(const FrameModel& model, const LocusOptions& opt) {
   for (const DelayModel& m : methods) {
     const LoopModel& L = m.domain == Domain::continuous ? Lc : Ld;
     const std::vector<cd> start = inherent_mode_poles(L);
+    const double scale = pole_scale(L);
     for (std::size_t i = 0; i < start.size(); ++i) {
       ModeTrack t;
       t.method = m;
@@ -159,7 +160,7 @@ LocusData compute_locus(const FrameModel& model, const LocusOptions& opt) {
           t.pole.push_back(kLost);
           continue;
         }
-        const auto next = continue_root(L, m, s, d.tau_s[k - 1], d.tau_s[k]);
+        const auto next = continue_root(L, m, s, d.tau_s[k - 1], d.tau_s[k], scale);
         s = next ? *next : kLost;
         t.pole.push_back(s);
       }

@@ -21,6 +21,7 @@
 #include "limit_file.hpp"
 #include "locus.hpp"
 #include "methods.hpp"
+#include "partitions.hpp"
 #include "model_file.hpp"
 #include "model_options.hpp"
 #include "output_dir.hpp"
@@ -307,6 +308,20 @@ int run(int argc, char** argv) {
   des->add_option("--range", range, "Search range LO,HI (default: value/100 .. value*100)")->delimiter(',')->expected(2);
   des->add_flag("--json", json, "Write a JSON document instead of the table");
 
+  // partition
+  int max_physical = 0;
+  std::string partition_out;
+  auto* par = app.add_subcommand("partition", "Where to cut the frame: tau_cr of every runnable partition by each method, ranked");
+  add_model_argument(*par, model_arg);
+  par->add_option("--dt", dt, "Time step [s] for discrete methods (default: the model's dt_s)");
+  par->add_option("--max-physical", max_physical,
+                  "0: the top blocks and the single tested columns; K >= 1: every runnable partition with 1..K physical stories")
+      ->capture_default_str();
+  par->add_option("--method", method, "continuous-pade | discrete-pade | continuous-exact | discrete-exact (default: all)");
+  par->add_option("--pade-order", pade_order, "Order of the Pade approximation, 1..6")->capture_default_str();
+  par->add_flag("--json", json, "Write a JSON document instead of the table");
+  par->add_option("--out", partition_out, "Also write partitions.csv, partitions.json and the chart partitions.png/.svg here");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -439,6 +454,34 @@ int run(int argc, char** argv) {
       std::printf(" (the margin inside each edge)\n");
     }
     std::printf("wrote %s and %s\n", limit_out.c_str(), header_out.c_str());
+    return kOk;
+  }
+  if (*par) {
+    const FrameModel m = load_model_file(model_arg.path, model_arg.settings);
+    const std::size_t n = m.stories.size();
+    if (max_physical < 0 || static_cast<std::size_t>(max_physical) > n)
+      throw BadInput("--max-physical must be 0.." + std::to_string(n) + " (the frame's stories; got " + std::to_string(max_physical) + ")");
+    // Each set of physical stories gives at least one partition (its columns tested, every floor
+    // numerical): too many sets, and the enumeration is not even started.
+    double sets = 0.0, c = 1.0;
+    for (int k = 1; k <= max_physical; ++k) sets += (c *= static_cast<double>(n - static_cast<std::size_t>(k) + 1) / k);
+    if (sets > static_cast<double>(kMaxPartitions))
+      throw BadInput("--max-physical " + std::to_string(max_physical) + " gives more than " + std::to_string(kMaxPartitions) +
+                     " partitions of " + std::to_string(n) + " stories (at least " + gp_number(sets, 3) + "): choose a smaller K");
+    const std::vector<Partition> partitions = runnable_partitions(n, static_cast<std::size_t>(max_physical));
+    if (partitions.size() > kMaxPartitions)
+      throw BadInput("--max-physical " + std::to_string(max_physical) + " gives " + std::to_string(partitions.size()) +
+                     " partitions of " + std::to_string(n) + " stories: at most " + std::to_string(kMaxPartitions) + " are analysed");
+    if (partitions.empty()) throw BadInput("the frame has no runnable partition (a frame of one story has no numerical floor beside a physical one)");
+    const auto methods = select_methods(method, pade_order, effective_dt(m, dt));
+    Progress progress("rths-analyze", "partition");
+    CriticalDelayOptions opt;
+    opt.progress = [&](double done, const std::string& name) { progress.update(done, name); };
+    const std::vector<PartitionResult> rows = analyse_partitions(m, partitions, methods, opt);
+    progress.finish();
+    if (!partition_out.empty()) write_or_fail(partition_out, with_plots(partitions_outputs(m, rows), partitions_plot_scripts(), partition_out));
+    if (json) std::cout << partitions_document(m, rows).dump(2) << "\n";
+    else std::cout << partitions_table(m, rows);
     return kOk;
   }
   if (*chr) {

@@ -82,6 +82,7 @@ TEST(Conventions, EveryJsonCarriesToolVersionAndModelHash) {
       {"critical-delay " + m + " --dt 0.00048828125 --compensation poly:1 --compensated-delay-s 0.008 --json",
        "critical-delay --compensation"},
       {"design " + m + " --target-tau-s 0.005 --json", "design"},
+      {"partition " + m + " --json", "partition"},
   };
   for (const Doc& d : analyze) {
     const CommandResult r = rths::test::run_command(rths::test::kAnalyzeExe, d.args);
@@ -122,6 +123,7 @@ TEST(Conventions, EveryProgramReadingAModelTakesSetAndStandardInput) {
       {rths::test::kAnalyzeExe, "locus " + m + " --out '" + dir + "/never'"},
       {rths::test::kAnalyzeExe, "chart " + m + " --out '" + dir + "/never'"},
       {rths::test::kAnalyzeExe, "design " + m + " --target-tau-s 0.005"},
+      {rths::test::kAnalyzeExe, "partition " + m + " --out '" + dir + "/never'"},
       {rths::test::kSimExe, "emulate " + m + " --excitation sine-sweep --delay-s 0.002 --out '" + dir + "/never'"},
       {rths::test::kControllerExe, m + " --can vcan-none --excitation sine-sweep"},
       {rths::test::kActuatorExe, m + " --can vcan-none --excitation sine-sweep --delay-s 0.002"},
