@@ -58,26 +58,33 @@ bool newton_root(const LoopModel& L, const DelayModel& d, cd& x, double tau, dou
 }
 
 // d x / d tau at a simple root x of det T(x, tau).
+// The eigenvalue of the r x r interface transfer G(y) nearest `target`.
+cd interface_eigenvalue(const LoopModel& L, cd y, cd target) {
+  const Eigen::MatrixXcd G = local_interface_transfer(L, y);
+  if (G.rows() == 1) return G(0, 0);
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(G, false);
+  cd best = es.eigenvalues()(0);
+  for (Eigen::Index i = 1; i < es.eigenvalues().size(); ++i)
+    if (std::abs(es.eigenvalues()(i) - target) < std::abs(best - target)) best = es.eigenvalues()(i);
+  return best;
+}
+
+// h_x mu + h mu_x at a root x: the x-derivative of 1 + h mu, with mu_x by a central difference
+// of the analytic mu.
+cd root_condition_dx(const LoopModel& L, const DelayValue& h, cd x, cd mu) {
+  const double eps = 1e-6 * std::max(std::abs(x), 1e-3);
+  const cd dmu = (interface_eigenvalue(L, x + eps, mu) - interface_eigenvalue(L, x - eps, mu)) / (2.0 * eps);
+  return h.dh_dsigma * mu + h.h * dmu;
+}
+
 cd local_root_sensitivity(const LoopModel& L, const DelayModel& d, cd x, double tau) {
   // On a root, det(I + h G) = 0: an eigenvalue mu of the r x r interface transfer G
   // equals -1/h. Differentiating 1 + h(x, tau) mu(x) = 0 gives
   //   d x / d tau = -h_tau mu / (h_x mu + h mu'),
   // with mu' by a central difference of the analytic mu (O(r^3 + M^3) work, no SVD of T).
   const DelayValue h = local_delay(L, d, x, tau);
-  const cd target = -1.0 / h.h;
-  auto mu_near = [&](cd y) {
-    const Eigen::MatrixXcd G = local_interface_transfer(L, y);
-    if (G.rows() == 1) return G(0, 0);
-    Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(G, false);
-    cd best = es.eigenvalues()(0);
-    for (Eigen::Index i = 1; i < es.eigenvalues().size(); ++i)
-      if (std::abs(es.eigenvalues()(i) - target) < std::abs(best - target)) best = es.eigenvalues()(i);
-    return best;
-  };
-  const double eps = 1e-6 * std::max(std::abs(x), 1e-3);
-  const cd mu = mu_near(x);
-  const cd dmu = (mu_near(x + eps) - mu_near(x - eps)) / (2.0 * eps);
-  return -h.dh_dtau * mu / (h.dh_dsigma * mu + h.h * dmu);
+  const cd mu = interface_eigenvalue(L, x, -1.0 / h.h);
+  return -h.dh_dtau * mu / root_condition_dx(L, h, x, mu);
 }
 
 }  // namespace
@@ -322,6 +329,31 @@ std::vector<CriticalDelayResult> critical_delays(const FrameMatrices& f, const s
     out.push_back(from_crossings(it->model, it->stable, it->mode_poles, it->scale, it->crossings, m, lambda, opt));
   }
   return out;
+}
+
+std::optional<double> tau_cr_sensitivity(const std::function<FrameMatrices(double)>& frame_at, const DelayModel& method,
+                                         double lambda, const CriticalDelayResult& nominal) {
+  if (!nominal.found || nominal.unstable_without_delay || nominal.crossings.empty()) return std::nullopt;
+  const auto loop = [&](double q) {
+    const FrameMatrices f = frame_at(q);
+    return method.domain == Domain::continuous ? continuous_loop(f) : discrete_loop(f, method.dt_s, lambda);
+  };
+  const LoopModel L = loop(1.0);
+  const cd x = to_local(L, nominal.crossings.front().sigma);
+  const double tau = nominal.tau_cr_s;
+  const DelayValue h = local_delay(L, method, x, tau);
+  const cd mu = interface_eigenvalue(L, x, -1.0 / h.h);
+  // mu_q at the fixed point x: the loop's matrices at q = 1 +- eps (linear in q for the
+  // continuous loop, smooth for the discrete one).
+  const double eps = 1e-6;
+  const cd dmu_dq = (interface_eigenvalue(loop(1.0 + eps), x, mu) - interface_eigenvalue(loop(1.0 - eps), x, mu)) / (2.0 * eps);
+  const cd dx_dq = -h.h * dmu_dq / root_condition_dx(L, h, x, mu);
+  const cd dx_dtau = local_root_sensitivity(L, method, x, tau);
+  // The root stays on the boundary: g(x) = Re x, or Re x + dt |x|^2 / 2, with dg = Re(c dx).
+  const cd c = L.domain == Domain::continuous ? cd(1.0) : 1.0 + L.dt_s * std::conj(x);
+  const double g_tau = (c * dx_dtau).real();
+  if (g_tau == 0.0) return std::nullopt;  // a tangent crossing: tau_cr is not differentiable there
+  return -(c * dx_dq).real() / g_tau;
 }
 
 CriticalDelayResult critical_delay(const FrameMatrices& f, const DelayModel& method, double lambda,

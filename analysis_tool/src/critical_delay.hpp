@@ -73,6 +73,18 @@ struct CriticalDelayOptions {
 CriticalDelayResult critical_delay(const FrameMatrices& f, const DelayModel& method, double lambda,
                                    const CriticalDelayOptions& opt = {});
 
+// d tau_cr / d q at q = 1, for a frame that depends on a parameter q (frame_at(q); frame_at(1) is
+// the one `nominal` was computed for, e.g. a story's stiffness times q: then this is
+// d tau_cr / d log p). From the crossing condition, not by solving again: the root x(tau, q) of
+// 1 + h(x, tau) mu(x; q) = 0 stays on the boundary g(x) = 0, so
+//   d tau / d q = -Re(c x_q) / Re(c x_tau),   x_q = -h mu_q / (h_x mu + h mu_x),
+// c = dg/dx (1 continuous, 1 + dt conj(x) discrete), mu the interface transfer's eigenvalue at the
+// crossing. mu_q and mu_x are central differences of mu at the fixed crossing point (the loop's
+// matrices at q = 1 +- 1e-6). Empty without a crossing or at a tangent one. Cost: three loop
+// builds and a few r x r eigen-solves.
+std::optional<double> tau_cr_sensitivity(const std::function<FrameMatrices(double)>& frame_at, const DelayModel& method,
+                                         double lambda, const CriticalDelayResult& nominal);
+
 // Several methods on one frame. Throws std::invalid_argument with verified_range_error() for a
 // frame or dt outside the verified range. Methods that share a loop (same domain and dt) share its boundary
 // crossings, which are most of the cost: the four methods cost two eigen-solves, not four.

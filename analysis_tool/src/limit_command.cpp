@@ -64,6 +64,11 @@ std::string milliseconds(const std::vector<std::pair<double, double>>& intervals
 }  // namespace
 
 LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, int pade_order) {
+  return build_limit_at(model, dt_s, margin_s, pade_order, std::nullopt, nlohmann::json::object());
+}
+
+LimitBuild build_limit_at(const FrameModel& model, double dt_s, double margin_s, int pade_order, std::optional<double> tau_cr_s,
+                          const nlohmann::json& extra_provenance) {
   LimitBuild b;
   std::vector<DelayModel> methods = select_methods("discrete-pade", pade_order, dt_s);
   methods.push_back(select_methods("discrete-exact", pade_order, dt_s).front());
@@ -78,8 +83,9 @@ LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, in
   }
   if (best == nullptr)
     throw LimitBuildError("no critical delay up to 1 s: the loop stays stable, nothing to enforce");
-  if (!(margin_s >= 0.0) || !(margin_s < best->tau_cr_s))
-    throw std::invalid_argument("--margin-s must be in [0, tau_cr) = [0, " + std::to_string(best->tau_cr_s) +
+  const double tau = tau_cr_s.value_or(best->tau_cr_s);
+  if (!(margin_s >= 0.0) || !(margin_s < tau))
+    throw std::invalid_argument("--margin-s must be in [0, tau_cr) = [0, " + std::to_string(tau) +
                                 ") s (got " + std::to_string(margin_s) + ")");
 
   limit::LimitArtifact& a = b.artifact;
@@ -88,7 +94,7 @@ LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, in
   a.method = pade ? limit::Method::discrete_pade : limit::Method::discrete_exact;
   a.pade_order = pade ? static_cast<std::uint8_t>(best->method.pade_order) : 0;
   a.critical_mode = static_cast<std::uint16_t>(best->critical_mode);
-  a.tau_cr_s = best->tau_cr_s;
+  a.tau_cr_s = tau;
   a.omega_cr_rad_s = best->omega_cr_rad_s;
   a.margin_s = margin_s;
   a.dt_s = dt_s;
@@ -98,6 +104,7 @@ LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, in
   b.provenance["model_source"] = model.source;
   b.provenance["model_name"] = model.name;
   b.provenance["chosen"] = "the smaller critical delay of discrete-pade and discrete-exact at dt_s";
+  b.provenance.update(extra_provenance);
   b.provenance["results"] = nlohmann::json::array();
   for (const CriticalDelayResult& r : b.results) b.provenance["results"].push_back(result_to_json(r));
   return b;

@@ -3,6 +3,7 @@
 // critical delays at the controller's time step, the lifted multi-rate loop's, or, for a loop with
 // compensation or actuator dynamics, the rig loop's stable intervals.
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -31,6 +32,11 @@ class LimitBuildError : public std::runtime_error {
 // stable for every delay, or unstable without delay); std::invalid_argument when margin_s is
 // not in [0, tau_cr).
 LimitBuild build_limit(const FrameModel& model, double dt_s, double margin_s, int pade_order);
+// build_limit with tau_cr_s in place of the nominal model's (given: a percentile of the tau_cr
+// distribution, `limit --percentile`); the method, omega_cr and critical mode stay the nominal
+// model's, and extra_provenance is added to the provenance (the distribution and the seed).
+LimitBuild build_limit_at(const FrameModel& model, double dt_s, double margin_s, int pade_order, std::optional<double> tau_cr_s,
+                          const nlohmann::json& extra_provenance);
 
 // The limit of a multi-rate loop (loop.substeps > 1, or 1 for the lifted single-rate figure):
 // tau_cr of the lifted model (multi_rate.hpp), method multi_rate_lifted, dt_s = loop.tick_s and

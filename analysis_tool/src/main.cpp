@@ -22,6 +22,7 @@
 #include "locus.hpp"
 #include "methods.hpp"
 #include "partitions.hpp"
+#include "uncertainty.hpp"
 #include "model_file.hpp"
 #include "model_options.hpp"
 #include "output_dir.hpp"
@@ -249,6 +250,16 @@ int run(int argc, char** argv) {
   lim->add_option("--tau-max-s", rig_tau_max,
                   "Rig-loop method: largest actuator delay searched [s] (default: the nominal delay + 3 x the "
                   "discrete-exact tau_cr, at least 10 ms)");
+  double percentile = 0.0;
+  std::vector<std::string> limit_vary;
+  long long limit_samples = 1000, limit_seed = 1;
+  lim->add_option("--percentile", percentile,
+                  "A limit at this percentile (0 < P < 100) of the tau_cr distribution over --vary (as rths-analyze "
+                  "uncertainty draws it), instead of the nominal model's tau_cr");
+  lim->add_option("--vary", limit_vary, "With --percentile: storyN.PARAMETER=DISTRIBUTION, as for uncertainty (repeatable)")
+      ->allow_extra_args(false);
+  lim->add_option("--samples", limit_samples, "With --percentile: Monte Carlo samples")->capture_default_str();
+  lim->add_option("--seed", limit_seed, "With --percentile: seed of the draws")->capture_default_str();
 
   // locus
   std::string out_dir;
@@ -321,6 +332,27 @@ int run(int argc, char** argv) {
   par->add_option("--pade-order", pade_order, "Order of the Pade approximation, 1..6")->capture_default_str();
   par->add_flag("--json", json, "Write a JSON document instead of the table");
   par->add_option("--out", partition_out, "Also write partitions.csv, partitions.json and the chart partitions.png/.svg here");
+
+  // uncertainty
+  std::vector<std::string> vary;
+  long long samples = 1000, seed = 1;
+  double planned_delay = 0.0;
+  std::string uncertainty_out;
+  auto* unc = app.add_subcommand("uncertainty", "What if the specimen is not as modelled: tau_cr as a distribution over varied story parameters");
+  add_model_argument(*unc, model_arg);
+  unc->add_option("--vary", vary,
+                  "storyN.mass|stiffness|damping=normal:MEAN:SD | uniform:LO:HI | lognormal:MEDIAN:S, a factor on the nominal "
+                  "value (repeatable; docs/cli.md)")
+      ->required()
+      ->allow_extra_args(false);
+  unc->add_option("--samples", samples, "Monte Carlo samples")->capture_default_str();
+  unc->add_option("--seed", seed, "Seed of the draws (the same seed gives the same samples)")->capture_default_str();
+  unc->add_option("--delay-s", planned_delay, "The planned delay [s]: P(tau_cr < it) with its 95 % interval");
+  unc->add_option("--dt", dt, "Time step [s] for discrete methods (default: the model's dt_s)");
+  unc->add_option("--method", method, "continuous-pade | discrete-pade | continuous-exact | discrete-exact (default: all)");
+  unc->add_option("--pade-order", pade_order, "Order of the Pade approximation, 1..6")->capture_default_str();
+  unc->add_flag("--json", json, "Write a JSON document instead of the table");
+  unc->add_option("--out", uncertainty_out, "Also write the samples, the histogram and the empirical CDF (CSV, PNG, SVG) here");
 
   try {
     app.parse(argc, argv);
@@ -402,6 +434,10 @@ int run(int argc, char** argv) {
     loop.compensation = rig_loop_compensation(compensation, lim->count("--compensated-delay-s") > 0, compensated_delay);
     const bool rig = loop.compensation.mode != rths::control::CompensationMode::none ||
                      loop.actuator.dynamics != rths::model::ActuatorDynamics::none;
+    if (rig && lim->count("--percentile") > 0)
+      throw BadInput("--percentile is for the pure-delay limit: the rig loop's (with --compensation or actuator dynamics) has stable intervals, not one tau_cr");
+    if (lim->count("--percentile") == 0 && (lim->count("--vary") > 0 || lim->count("--samples") > 0 || lim->count("--seed") > 0))
+      throw BadInput("--vary, --samples and --seed are read with --percentile only");
     if (!rig && (lim->count("--nominal-delay-s") > 0 || lim->count("--tau-max-s") > 0))
       throw BadInput("--nominal-delay-s and --tau-max-s are for the rig-loop limit (a --compensation other than none, or "
                      "actuator dynamics); the plain limit certifies [0, tau_cr)");
@@ -424,6 +460,28 @@ int run(int argc, char** argv) {
           rig_tau_max = default_rig_tau_max(exact, nominal_delay);
         }
         b = build_rig_loop_limit(m, loop, nominal_delay, margin, rig_tau_max);
+      } else if (lim->count("--percentile") > 0) {
+        if (rates.substeps > 1) throw BadInput("--percentile is for the single-rate loop's limit (not with --substeps)");
+        if (!(percentile > 0.0 && percentile < 100.0)) throw BadInput("--percentile must be in (0, 100) (got " + gp_number(percentile, 6) + ")");
+        if (limit_vary.empty()) throw BadInput("--percentile needs at least one --vary: the distribution it is a percentile of");
+        if (limit_samples < 1 || limit_samples > 10000000) throw BadInput("--samples must be 1..10000000 (got " + std::to_string(limit_samples) + ")");
+        if (limit_seed < 0) throw BadInput("--seed must be >= 0 (got " + std::to_string(limit_seed) + ")");
+        std::vector<Variation> variations;
+        for (const std::string& v : limit_vary) variations.push_back(parse_variation(v, m.stories.size()));
+        UncertaintyOptions uo;
+        uo.samples = static_cast<std::size_t>(limit_samples);
+        uo.seed = static_cast<std::uint64_t>(limit_seed);
+        const double step = effective_dt(m, dt);
+        std::vector<DelayModel> two = select_methods(std::string("discrete-pade"), pade_order, step);
+        two.push_back(select_methods(std::string("discrete-exact"), pade_order, step).front());
+        const UncertaintyResult u = run_uncertainty(m, variations, two, uo);
+        const double tau_p = percentile_tau(u, percentile);
+        nlohmann::json extra;
+        extra["percentile"] = {{"percentile", percentile}, {"tau_cr_s", tau_p}, {"samples", uo.samples}, {"seed", uo.seed},
+                               {"variations", limit_vary},
+                               {"rule", "the percentile of each sample's smaller tau_cr of discrete-pade and discrete-exact; "
+                                        "method, omega_cr and critical mode of the nominal model"}};
+        b = build_limit_at(m, step, margin, pade_order, tau_p, extra);
       } else {
         b = rates.substeps > 1 ? build_multi_rate_limit(m, multi_rate_loop(m, effective_dt(m, dt), rates), margin)
                                : build_limit(m, effective_dt(m, dt), margin, pade_order);
@@ -453,7 +511,33 @@ int run(int argc, char** argv) {
         std::printf("%s [%.4f, %.4f] ms", i > 0 ? "," : "", a.stable_intervals[i].lo_s * 1e3, a.stable_intervals[i].hi_s * 1e3);
       std::printf(" (the margin inside each edge)\n");
     }
+    if (b.provenance.contains("percentile")) {
+      const nlohmann::json& pc = b.provenance["percentile"];
+      double nominal = 1.0;
+      for (const CriticalDelayResult& r : b.results)
+        if (r.found) nominal = std::min(nominal, r.tau_cr_s);
+      std::printf("limit: tau_cr is the %s %% percentile of %s samples (seed %s); the nominal model's is %.4f ms\n",
+                  gp_number(pc["percentile"].get<double>(), 6).c_str(), pc["samples"].dump().c_str(), pc["seed"].dump().c_str(), nominal * 1e3);
+    }
     std::printf("wrote %s and %s\n", limit_out.c_str(), header_out.c_str());
+    return kOk;
+  }
+  if (*unc) {
+    const FrameModel m = load_model_file(model_arg.path, model_arg.settings);
+    if (samples < 1 || samples > 10000000) throw BadInput("--samples must be 1..10000000 (got " + std::to_string(samples) + ")");
+    if (seed < 0) throw BadInput("--seed must be >= 0 (got " + std::to_string(seed) + ")");
+    if (unc->count("--delay-s") > 0) require_in_range("--delay-s", planned_delay, kActuatorDelayRange);
+    std::vector<Variation> variations;
+    for (const std::string& v : vary) variations.push_back(parse_variation(v, m.stories.size()));
+    UncertaintyOptions uo;
+    uo.samples = static_cast<std::size_t>(samples);
+    uo.seed = static_cast<std::uint64_t>(seed);
+    uo.delay_s = unc->count("--delay-s") > 0 ? planned_delay : 0.0;
+    const UncertaintyResult r = run_uncertainty(m, variations, select_methods(method, pade_order, effective_dt(m, dt)), uo);
+    if (!uncertainty_out.empty())
+      write_or_fail(uncertainty_out, with_plots(uncertainty_outputs(m, r), uncertainty_plot_scripts(), uncertainty_out));
+    if (json) std::cout << uncertainty_document(m, r).dump(2) << "\n";
+    else std::cout << uncertainty_table(m, r);
     return kOk;
   }
   if (*par) {

@@ -83,6 +83,7 @@ TEST(Conventions, EveryJsonCarriesToolVersionAndModelHash) {
        "critical-delay --compensation"},
       {"design " + m + " --target-tau-s 0.005 --json", "design"},
       {"partition " + m + " --json", "partition"},
+      {"uncertainty " + m + " --vary story2.stiffness=normal:1:0.1 --samples 20 --json", "uncertainty"},
   };
   for (const Doc& d : analyze) {
     const CommandResult r = rths::test::run_command(rths::test::kAnalyzeExe, d.args);
@@ -124,6 +125,7 @@ TEST(Conventions, EveryProgramReadingAModelTakesSetAndStandardInput) {
       {rths::test::kAnalyzeExe, "chart " + m + " --out '" + dir + "/never'"},
       {rths::test::kAnalyzeExe, "design " + m + " --target-tau-s 0.005"},
       {rths::test::kAnalyzeExe, "partition " + m + " --out '" + dir + "/never'"},
+      {rths::test::kAnalyzeExe, "uncertainty " + m + " --vary story1.mass=normal:1:0.1 --out '" + dir + "/never'"},
       {rths::test::kSimExe, "emulate " + m + " --excitation sine-sweep --delay-s 0.002 --out '" + dir + "/never'"},
       {rths::test::kControllerExe, m + " --can vcan-none --excitation sine-sweep"},
       {rths::test::kActuatorExe, m + " --can vcan-none --excitation sine-sweep --delay-s 0.002"},
