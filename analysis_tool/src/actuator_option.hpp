@@ -5,9 +5,11 @@
 // model's table, and the programs say so (override_note).
 
 #include <cstdlib>
+#include <iostream>
 #include <string>
 #include <vector>
 
+#include "model_file.hpp"
 #include "rths/model/actuator.hpp"
 #include "value_range.hpp"
 
@@ -62,6 +64,18 @@ inline std::string parse_actuator_option(const std::string& name, const std::str
 // The note a program prints (stderr) when an option replaces the model file's [actuator] table.
 inline std::string override_note(const std::string& program, const std::string& name, const std::string& text) {
   return program + ": " + name + " " + text + " overrides the model file's [actuator] table\n";
+}
+
+// The actuator a program runs: the model's [actuator], or, when the option `name` was given, its
+// `text` parsed, with override_note on stderr if the model had a table. "" on success, else the
+// error naming the option (out is then the model's).
+inline std::string actuator_from_option(const std::string& program, const std::string& name, bool given, const std::string& text,
+                                        const FrameModel& model, model::Actuator& out) {
+  out = model.actuator;
+  if (!given) return {};
+  if (std::string e = parse_actuator_option(name, text, out); !e.empty()) return e;
+  if (model.actuator_given) std::cerr << override_note(program, name, text);
+  return {};
 }
 
 }  // namespace rths::analysis

@@ -369,11 +369,9 @@ int run(int argc, char** argv) {
       RigLoop loop;
       loop.rates = multi_rate_loop(m, effective_dt(m, dt), rates);
       loop.compensation = rig_loop_compensation(compensation, cd->count("--compensated-delay-s") > 0, compensated_delay);
-      loop.actuator = m.actuator;
-      if (cd->count("--actuator") > 0) {
-        if (const std::string e = parse_actuator_option("--actuator", actuator_text, loop.actuator); !e.empty()) throw BadInput(e);
-        if (m.actuator_given) std::cerr << override_note("rths-analyze", "--actuator", actuator_text);
-      }
+      if (const std::string e = actuator_from_option("rths-analyze", "--actuator", cd->count("--actuator") > 0, actuator_text, m, loop.actuator);
+          !e.empty())
+        throw BadInput(e);
       const auto results = run_methods(m, select_methods(std::nullopt, pade_order, effective_dt(m, dt)));
       if (cd->count("--tau-max-s") > 0) {
         require_in_range("--tau-max-s", rig_tau_max, kRigLoopTauMaxRange);
@@ -426,11 +424,9 @@ int run(int argc, char** argv) {
     // A compensated loop, or one behind actuator dynamics, is certified by the rig loop's stable
     // intervals; the plain loop by the smaller pure-delay tau_cr, as before.
     RigLoop loop;
-    loop.actuator = m.actuator;
-    if (lim->count("--actuator") > 0) {
-      if (const std::string e = parse_actuator_option("--actuator", actuator_text, loop.actuator); !e.empty()) throw BadInput(e);
-      if (m.actuator_given) std::cerr << override_note("rths-analyze", "--actuator", actuator_text);
-    }
+    if (const std::string e = actuator_from_option("rths-analyze", "--actuator", lim->count("--actuator") > 0, actuator_text, m, loop.actuator);
+        !e.empty())
+      throw BadInput(e);
     loop.compensation = rig_loop_compensation(compensation, lim->count("--compensated-delay-s") > 0, compensated_delay);
     const bool rig = loop.compensation.mode != rths::control::CompensationMode::none ||
                      loop.actuator.dynamics != rths::model::ActuatorDynamics::none;
@@ -572,11 +568,9 @@ int run(int argc, char** argv) {
     const FrameModel m = load_model_file(model_arg.path, model_arg.settings);
     RigLoop loop;
     loop.rates = multi_rate_loop(m, effective_dt(m, dt), rates);
-    loop.actuator = m.actuator;
-    if (chr->count("--actuator") > 0) {
-      if (const std::string e = parse_actuator_option("--actuator", chart_actuator, loop.actuator); !e.empty()) throw BadInput(e);
-      if (m.actuator_given) std::cerr << override_note("rths-analyze", "--actuator", chart_actuator);
-    }
+    if (const std::string e = actuator_from_option("rths-analyze", "--actuator", chr->count("--actuator") > 0, chart_actuator, m, loop.actuator);
+        !e.empty())
+      throw BadInput(e);
     if (chr->count("--tau-max-s") > 0) {
       require_in_range("--tau-max-s", chart_tau_max, kRigLoopTauMaxRange);
     } else {

@@ -144,11 +144,9 @@ int run(int argc, char** argv) {
   if (given("--sample-lead-s") && !(lead >= 0.0 && lead < cfg.dt_s))
     throw BadInput("--sample-lead-s must be in [0, dt) = [0, " + std::to_string(cfg.dt_s) + ") s (got " + std::to_string(lead) + ")");
   cfg.actuator.delay_s = delay;
-  static_cast<model::Actuator&>(cfg.actuator) = model.actuator;
-  if (given("--dynamics")) {
-    if (const std::string e = analysis::parse_actuator_option("--dynamics", dynamics, cfg.actuator); !e.empty()) throw BadInput(e);
-    if (model.actuator_given) std::cerr << analysis::override_note("rths-actuator", "--dynamics", dynamics);
-  }
+  if (const std::string e = analysis::actuator_from_option("rths-actuator", "--dynamics", given("--dynamics"), dynamics, model, cfg.actuator);
+      !e.empty())
+    throw BadInput(e);
   cfg.actuator.jitter_s = jitter;
   if (!ramp.empty()) {
     const auto v = numbers(ramp, "--ramp");

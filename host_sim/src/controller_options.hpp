@@ -94,12 +94,10 @@ inline ControllerSettings resolve_controller_options(const CLI::App& app, const 
   if (app.count("--compensated-delay-s") > 0)
     analysis::require_in_range("--compensated-delay-s", o.compensated_delay, analysis::kActuatorDelayRange);
   if (s.controller.compensation == control::CompensationMode::polynomial) s.controller.compensated_delay_s = o.compensated_delay;
-  s.controller.actuator = s.model.actuator;
-  if (app.count("--actuator") > 0) {
-    if (const std::string e = analysis::parse_actuator_option("--actuator", o.actuator, s.controller.actuator); !e.empty())
-      throw std::invalid_argument(e);
-    if (s.model.actuator_given) std::cerr << analysis::override_note(program, "--actuator", o.actuator);
-  }
+  if (const std::string e = analysis::actuator_from_option(program, "--actuator", app.count("--actuator") > 0, o.actuator, s.model,
+                                                           s.controller.actuator);
+      !e.empty())
+    throw std::invalid_argument(e);
   if (const std::string e = analysis::check_rate_options(o.rates); !e.empty()) throw std::invalid_argument(e);
   analysis::apply_rate_options(o.rates, s.controller);
   if (s.controller.interlock) {

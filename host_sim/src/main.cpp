@@ -271,13 +271,13 @@ int run(int argc, char** argv) {
   req.controller.envelope.velocity_mps = velocity;
   req.controller.envelope.acceleration_mps2 = acceleration;
   req.controller.force_limit_N = 1e7;
-  req.actuator = req.model.actuator;
   if (em->count("--actuator") > 0 && em->count("--actuator-time-constant-s") > 0)
     throw BadInput("give --actuator or --actuator-time-constant-s, not both");
-  if (em->count("--actuator") > 0) {
-    if (const std::string e = analysis::parse_actuator_option("--actuator", actuator_text, req.actuator); !e.empty()) throw BadInput(e);
-    if (req.model.actuator_given) std::cerr << analysis::override_note("rths-sim", "--actuator", actuator_text);
-  } else if (em->count("--actuator-time-constant-s") > 0) {
+  if (const std::string e = analysis::actuator_from_option("rths-sim", "--actuator", em->count("--actuator") > 0, actuator_text, req.model,
+                                                           req.actuator);
+      !e.empty())
+    throw BadInput(e);
+  if (em->count("--actuator-time-constant-s") > 0) {
     req.actuator = {};
     if (tc > 0.0) {
       req.actuator.dynamics = model::ActuatorDynamics::first_order;

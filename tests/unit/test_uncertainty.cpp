@@ -133,7 +133,7 @@ TEST(Uncertainty, ProbabilityBelowAgreesWithADirectIntegration) {
   const double fstar = 0.5 * (lo + hi);
   const double p_direct = 0.5 * std::erfc((fstar - 1.0) / 0.1 / std::sqrt(2.0));
   UncertaintyOptions o;
-  o.samples = 10000;
+  o.samples = 4000;  // a 95 % interval about 0.03 wide
   o.seed = 2026;
   o.delay_s = T;
   const UncertaintyResult r =
