@@ -307,6 +307,7 @@ int run_node(const Settings& s) {
   j["peak_residual_delay_s"] = peak_residual_s;
   j["ticks"] = run_ticks;
   j["realtime"] = {{"sched_fifo", rt.fifo_applied}, {"priority", rt.priority}, {"mlockall", rt.memory_locked},
+                   {"huge_pages_disabled", rt.huge_pages_disabled},
                    {"warning", std::string(rt.warning.data())}};
   j["timing"] = {{"lateness", stats_us(lateness)}, {"deadline_s", s.run.controller.deadline_s}, {"deadline_misses", late_ticks}, {"missed_periods", missed},
                  {"process_overruns", ts.overruns}, {"sleep_errors", ts.sleep_errors},

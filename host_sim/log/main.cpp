@@ -400,12 +400,6 @@ void add_sidecar(nlohmann::json& j, const Decoding& d, const std::string& path) 
                  static_cast<unsigned long long>(sc.frames_written));
 }
 
-// The options of evaluate that only a CAN log's replay reads.
-constexpr const char* kReplayOnlyOptions[] = {"--excitation", "--scale-g", "--record-units", "--dt", "--duration-s", "--interlock",
-                                             "--compensation", "--compensated-delay-s", "--actuator", "--stroke-limit-m",
-                                             "--velocity-limit-mps", "--acceleration-limit-mps2", "--force-limit-n", "--deadline-s",
-                                             "--substeps", "--command-order", "--target-latency-ticks"};
-
 // rths-log evaluate: the run's figures (run_evaluation.hpp) as text or JSON, from rths-sim's
 // history.csv or from the replay of a controller's CAN log (log_replay.hpp).
 int evaluate_run(const std::string& path, const CLI::App& ev, const analysis::ModelArgument& model_arg, const sim::ControllerOptions& co,
@@ -416,9 +410,9 @@ int evaluate_run(const std::string& path, const CLI::App& ev, const analysis::Mo
   sim::RunRecord record;
   nlohmann::json source;
   if (sim::looks_like_history_csv(path)) {
-    for (const char* o : kReplayOnlyOptions)
-      if (ev.count(o) > 0)
-        throw BadInput(std::string(o) + " is for a CAN log's replay: " + path + " is a history.csv, which has the run's samples");
+    for (const CLI::Option* o : co.loop_options)
+      if (o->count() > 0)
+        throw BadInput(o->get_name() + " is for a CAN log's replay: " + path + " is a history.csv, which has the run's samples");
     if (!limit_path.empty()) lim = analysis::read_limit_file(limit_path);
     record = sim::read_history_csv(path, model);
     source = {{"format", "history.csv"}};

@@ -12,6 +12,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "actuator_option.hpp"
 #include "compensation_option.hpp"
@@ -44,11 +45,15 @@ struct ControllerOptions {
   control::CommandEnvelopeConfig envelope{};
   double force_limit_N = control::ControllerConfig{}.force_limit_N;
   analysis::RateOptions rates;
+  // The options add_controller_options added that shape the replayed loop: all but --limit, which
+  // an evaluation also reads without a replay (rths-log evaluate of a history.csv).
+  std::vector<const CLI::Option*> loop_options;
 };
 
 // excitation_required: false where the options are needed only for some inputs (rths-log
 // evaluate of a history.csv needs none of them); resolve_controller_options then asks for it.
 inline void add_controller_options(CLI::App& app, ControllerOptions& o, bool excitation_required = true) {
+  const std::size_t before = app.get_options().size();
   add_excitation_options(app, o.excitation, excitation_required);
   app.add_option("--dt", o.dt, "Tick [s] (default: the model's dt_s)");
   app.add_option("--duration-s", o.duration, "Run length [s] (default: the whole record)");
@@ -68,6 +73,9 @@ inline void add_controller_options(CLI::App& app, ControllerOptions& o, bool exc
                  "Tick compute budget [s]: a tick that computes longer trips deadline_overrun (default: the tick; "
                  "0: not monitored, e.g. under valgrind)");
   analysis::add_rate_options(app, o.rates);
+  const std::vector<CLI::Option*> added = app.get_options();
+  for (std::size_t i = before; i < added.size(); ++i)
+    if (added[i]->get_name() != "--limit") o.loop_options.push_back(added[i]);
 }
 
 // The options checked and applied, for the model. Throws std::invalid_argument naming the option

@@ -151,5 +151,9 @@ r = run(log, "evaluate", os.path.join(work, "bus", "history.csv"), "--model", tw
 check("a run of another model" in r.stderr, f"another model: {r.stderr.strip()}")
 r = run(log, "evaluate", os.path.join(work, "bus", "history.csv"), "--model", paper, "--set", "story[2].mass_kg=2", expect=2)
 check("summary is of another model" in r.stderr, f"another model's hash: {r.stderr.strip()}")
+# A loop option (the controller's list, a rate option among them) is for a log's replay; --limit is not.
+for opt in (["--dt", "0.001"], ["--substeps", "2"], ["--scale-g", "0.5"]):
+    r = run(log, "evaluate", os.path.join(work, "bus", "history.csv"), "--model", paper, *opt, expect=2)
+    check(f"{opt[0]} is for a CAN log's replay" in r.stderr and r.stdout == "", f"{opt[0]} on a history.csv: {r.stderr.strip()}")
 
 finish()

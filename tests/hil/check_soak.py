@@ -29,6 +29,13 @@ def main():
           f"process overruns {tm['process_overruns']}, sleep errors {tm['sleep_errors']}")
     print(f"command-to-feedback p50/p99/max {c2f['p50_us']:.1f}/{c2f['p99_us']:.1f}/{c2f['max_us']:.1f} us; "
           f"realtime {ctl['realtime']}")
+    rt = ctl["realtime"]
+    check(rt["sched_fifo"] and rt["mlockall"] and rt["huge_pages_disabled"],
+          "the controller ran with SCHED_FIFO, mlockall and transparent huge pages off (hal::RealtimeSetup)")
+    try:  # the kernel's page work during the run (the guest's /proc/vmstat before and after)
+        print("guest vmstat (start -> end): " + open(f"{a.out}/vmstat.txt").read().strip().replace("\n", "; "))
+    except OSError:
+        pass
     g = ctl.get("ground", {})
     print(f"ground source {g}")
     if g.get("source") == "streamed":

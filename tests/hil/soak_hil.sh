@@ -34,6 +34,8 @@ delay=0.002
 cat > "$work/guest.sh" <<GUEST
 set -e
 cd "\$TMPDIR"
+vmstat_keys='^(thp_collapse_alloc|thp_fault_alloc|compact_stall|pgmigrate_success) '
+grep -E "\$vmstat_keys" /proc/vmstat | sed 's/^/start /' > \$RTHS_HIL_OUT/vmstat.txt || true
 cp "\$RTHS_HIL_FILES/limit.json" .
 rths-actuator \$RTHS_HIL_FILES/paper_2dof.toml --can vcan0 --excitation \$RTHS_HIL_FILES/ground.csv --scale-g 0.5 \
   --delay-s $delay --dt $dt ${scale[*]} --log \$RTHS_HIL_OUT/actuator.log --json \$RTHS_HIL_OUT/actuator.json \
@@ -58,6 +60,7 @@ wait \$apid
 echo "\$?" > \$RTHS_HIL_OUT/actuator.rc
 # Memory: the guest's RAM (the initramfs root) holds both logs until the script ends (then /init
 # copies them out).
+grep -E "\$vmstat_keys" /proc/vmstat | sed 's/^/end /' >> \$RTHS_HIL_OUT/vmstat.txt || true
 free -m > \$RTHS_HIL_OUT/free.txt 2>&1 || true
 ls -l \$RTHS_HIL_OUT > \$RTHS_HIL_OUT/ls.txt
 exit 0

@@ -4,6 +4,7 @@
 // assertion depends on how fast this machine is); the histogram's error bound; the Linux clock
 // and tick behaving structurally; RealtimeSetup's report agreeing with what the kernel says.
 #include <pthread.h>
+#include <sys/prctl.h>
 #include <sched.h>
 
 #include <cerrno>
@@ -274,15 +275,25 @@ TEST(HalTime, RealtimeSetupReportsWhatItDid) {
     CHECK_TRUE(r.mlock_errno != 0);
     STRCMP_CONTAINS("mlockall", warning.c_str());
   }
+  CHECK_TRUE(r.huge_pages_requested_off);
+  if (r.huge_pages_disabled) {
+    CHECK_EQUAL(1, prctl(PR_GET_THP_DISABLE, 0, 0, 0, 0));  // what the kernel says, not the report
+    CHECK_TRUE(warning.find("THP") == std::string::npos);
+  } else {
+    CHECK_TRUE(r.thp_errno != 0);
+    STRCMP_CONTAINS("PR_SET_THP_DISABLE", warning.c_str());
+  }
   CHECK_EQUAL(warning.empty(), r.all_applied());
   RealtimeSetup::revert(r);
   CHECK_EQUAL(0, pthread_getschedparam(pthread_self(), &policy, &now));
   CHECK_EQUAL(policy_before, policy);
   CHECK_EQUAL(before.sched_priority, now.sched_priority);
+  if (r.huge_pages_disabled) CHECK_EQUAL(0, prctl(PR_GET_THP_DISABLE, 0, 0, 0, 0));
 
   RealtimeRequest bad;
   bad.priority = 1000;
   bad.lock_memory = false;
+  bad.disable_huge_pages = false;
   const RealtimeReport rb = RealtimeSetup::apply(bad);
   CHECK_FALSE(rb.fifo_applied);
   CHECK_EQUAL(EINVAL, rb.fifo_errno);
@@ -292,6 +303,7 @@ TEST(HalTime, RealtimeSetupReportsWhatItDid) {
   RealtimeRequest none;
   none.fifo = false;
   none.lock_memory = false;
+  none.disable_huge_pages = false;
   const RealtimeReport rn = RealtimeSetup::apply(none);
   CHECK_TRUE(rn.all_applied());
   STRCMP_EQUAL("", rn.warning.data());

@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/prctl.h>
 #include <sys/mman.h>
 
 #include <cerrno>
@@ -57,6 +58,20 @@ RealtimeReport RealtimeSetup::apply(const RealtimeRequest& request) {
       }
     }
   }
+  // Before mlockall: the mappings it locks and populates are then made of small pages.
+  if (request.disable_huge_pages) {
+    r.huge_pages_requested_off = true;
+    if (prctl(PR_SET_THP_DISABLE, 1, 0, 0, 0) == 0) {
+      r.huge_pages_disabled = true;
+    } else {
+      r.thp_errno = errno;
+      std::snprintf(text, sizeof text,
+                    "prctl(PR_SET_THP_DISABLE) failed (%s): khugepaged may stall the loop while it collapses pages "
+                    "(set /sys/kernel/mm/transparent_hugepage/enabled to madvise or never)",
+                    std::strerror(r.thp_errno));
+      append(r.warning, text);
+    }
+  }
   if (request.lock_memory) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       r.memory_locked = true;
@@ -79,6 +94,7 @@ void RealtimeSetup::revert(const RealtimeReport& report) {
     pthread_setschedparam(pthread_self(), report.previous_policy, &p);
   }
   if (report.memory_locked) munlockall();
+  if (report.huge_pages_disabled) prctl(PR_SET_THP_DISABLE, 0, 0, 0, 0);
 }
 
 }  // namespace rths::hal

@@ -3,7 +3,12 @@
 //   - SCHED_FIFO at a chosen priority for the calling thread (pthread_setschedparam): needs root,
 //     CAP_SYS_NICE, or an RLIMIT_RTPRIO of at least that priority (limits.conf "rtprio");
 //   - mlockall(MCL_CURRENT | MCL_FUTURE), so no page of the process is ever swapped out or faulted
-//     in lazily during the test: needs CAP_IPC_LOCK or a large enough RLIMIT_MEMLOCK.
+//     in lazily during the test: needs CAP_IPC_LOCK or a large enough RLIMIT_MEMLOCK;
+//   - no transparent huge pages for the process (prctl PR_SET_THP_DISABLE, no privilege needed).
+//     Where THP is "always" (Debian's default), khugepaged collapses the small pages of the locked
+//     buffers into huge ones while the loop runs, copying 2 MiB with the process's page tables
+//     held: the tick waits for it. Measured in the soak (docs/validation.md): 11 collapses during
+//     a 600 s run gave 12 deadline misses of up to 3.1 ms; none with THP off.
 // Each step that is not permitted is reported in `warning` (what failed, why, and how to allow it)
 // and the process carries on without it: the caller decides whether best-effort timing is
 // acceptable (a development machine) or not (a test on a rig).
@@ -20,6 +25,7 @@ struct RealtimeRequest {
   bool fifo = true;
   int priority = 80;  // 1..99 (sched_get_priority_min/max(SCHED_FIFO))
   bool lock_memory = true;
+  bool disable_huge_pages = true;
 };
 
 struct RealtimeReport {
@@ -30,12 +36,16 @@ struct RealtimeReport {
   bool lock_requested = false;
   bool memory_locked = false;
   int mlock_errno = 0;    // why mlockall failed (EPERM / ENOMEM: not permitted or RLIMIT_MEMLOCK too small)
+  bool huge_pages_requested_off = false;
+  bool huge_pages_disabled = false;
+  int thp_errno = 0;      // why PR_SET_THP_DISABLE failed (EINVAL: a kernel without transparent huge pages' prctl)
   int previous_policy = 0;    // to restore with RealtimeSetup::revert()
   int previous_priority = 0;
   std::array<char, 512> warning{};  // '\0'-terminated; empty when everything requested succeeded
 
   bool all_applied() const {
-    return (!fifo_requested || fifo_applied) && (!lock_requested || memory_locked);
+    return (!fifo_requested || fifo_applied) && (!lock_requested || memory_locked) &&
+           (!huge_pages_requested_off || huge_pages_disabled);
   }
 };
 
@@ -44,7 +54,7 @@ class RealtimeSetup {
   // Tries each requested step on the calling thread / process. Never fails as a call.
   static RealtimeReport apply(const RealtimeRequest& request);
   // Undoes what `report` says was applied: the previous policy and priority of the calling
-  // thread, munlockall(). For tests and for a clean shutdown.
+  // thread, munlockall(), transparent huge pages allowed again. For tests and for a clean shutdown.
   static void revert(const RealtimeReport& report);
 };
 
