@@ -10,7 +10,7 @@ set(RTHS_UNIT_TESTS_hal
   test_candump_format.cpp test_candump_log_writer.cpp test_hal_time.cpp test_socketcan.cpp)
 set(RTHS_UNIT_TESTS_analysis
   test_cli.cpp test_controller.cpp test_controller_node.cpp test_controller_states.cpp
-  test_critical_delay.cpp test_critical_delay_property.cpp test_limit_file.cpp test_model_file.cpp test_partitions.cpp test_uncertainty.cpp)
+  test_critical_delay.cpp test_critical_delay_property.cpp test_limit_file.cpp test_model_file.cpp test_partitions.cpp test_uncertainty.cpp test_delay_region.cpp)
 set(RTHS_UNIT_TESTS_host
   test_actuator_node.cpp test_bad_files.cpp test_controller_cli.cpp test_conventions.cpp test_emulation.cpp test_excitation.cpp test_fault_matrix.cpp
   test_bus_mode.cpp test_log_cli.cpp test_log_replay.cpp test_multi_rate_analysis.cpp test_multi_rate_loop.cpp test_partition.cpp test_record_file.cpp test_rig_loop_analysis.cpp test_rig_protection.cpp test_run_evaluation.cpp test_servo_actuator.cpp test_sim_cli.cpp)
@@ -111,6 +111,7 @@ add_subdirectory(readme)
 add_subdirectory(install)
 add_subdirectory(delay_margin)
 add_subdirectory(evaluation)
+add_subdirectory(region)
 add_subdirectory(report)
 if(RTHS_PYTHON)
   add_subdirectory(python)

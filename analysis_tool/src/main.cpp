@@ -21,6 +21,7 @@
 #include "limit_file.hpp"
 #include "locus.hpp"
 #include "methods.hpp"
+#include "delay_region.hpp"
 #include "partitions.hpp"
 #include "uncertainty.hpp"
 #include "model_file.hpp"
@@ -354,6 +355,21 @@ int run(int argc, char** argv) {
   unc->add_flag("--json", json, "Write a JSON document instead of the table");
   unc->add_option("--out", uncertainty_out, "Also write the samples, the histogram and the empirical CDF (CSV, PNG, SVG) here");
 
+  // region
+  std::vector<std::string> region_directions;
+  double region_tau_max = 0.0;
+  int region_rays = 721;
+  std::string region_out;
+  auto* reg = app.add_subcommand("region", "Two actuators with their own delays: the stable region in (tau1, tau2) and the largest box of per-actuator delays");
+  add_model_argument(*reg, model_arg);
+  reg->add_option("--method", method, "continuous-exact | discrete-exact (default: discrete-exact, the loop that runs)");
+  reg->add_option("--dt", dt, "Time step [s] for discrete-exact (default: the model's dt_s)");
+  reg->add_option("--direction", region_directions, "D1,D2: the shape of a box of delays (tau1 : tau2), repeatable (default: 1,1)");
+  reg->add_option("--tau-max-s", region_tau_max, "Search each ray to this delay [s] (default: 3 x the largest single-actuator tau_cr)");
+  reg->add_option("--rays", region_rays, "Rays from 0 to 90 degrees the boundary is traced on, 3..100000")->capture_default_str();
+  reg->add_flag("--json", json, "Write a JSON document instead of the table");
+  reg->add_option("--out", region_out, "Also write region_boundary.csv (tau1_s,tau2_s), region_curves.csv, region.json and region.png/.svg here");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -534,6 +550,40 @@ int run(int argc, char** argv) {
       write_or_fail(uncertainty_out, with_plots(uncertainty_outputs(m, r), uncertainty_plot_scripts(), uncertainty_out));
     if (json) std::cout << uncertainty_document(m, r).dump(2) << "\n";
     else std::cout << uncertainty_table(m, r);
+    return kOk;
+  }
+  if (*reg) {
+    const FrameModel m = load_model_file(model_arg.path, model_arg.settings);
+    const std::string name = method.value_or("discrete-exact");
+    if (name != "continuous-exact" && name != "discrete-exact")
+      throw BadInput("--method must be continuous-exact or discrete-exact for region (got " + name + "): the region is of the exact delays");
+    const DelayModel dm = select_methods(name, 1, effective_dt(m, dt)).front();
+    std::vector<Eigen::Vector2d> directions;
+    for (const std::string& d : region_directions.empty() ? std::vector<std::string>{"1,1"} : region_directions) {
+      const std::size_t comma = d.find(',');
+      char* end = nullptr;
+      Eigen::Vector2d v(0.0, 0.0);
+      bool ok = comma != std::string::npos;
+      if (ok) {
+        const std::string a = d.substr(0, comma), b = d.substr(comma + 1);
+        v(0) = std::strtod(a.c_str(), &end);
+        ok = !a.empty() && *end == '\0';
+        v(1) = std::strtod(b.c_str(), &end);
+        ok = ok && !b.empty() && *end == '\0';
+      }
+      if (!ok || !(v(0) > 0.0) || !(v(1) > 0.0) || !std::isfinite(v(0)) || !std::isfinite(v(1)))
+        throw BadInput("--direction must be D1,D2 with two positive numbers (got '" + d + "')");
+      directions.push_back(v);
+    }
+    if (reg->count("--tau-max-s") > 0) require_in_range("--tau-max-s", region_tau_max, kRigLoopTauMaxRange);
+    if (region_rays < 3 || region_rays > 100000) throw BadInput("--rays must be 3..100000 (got " + std::to_string(region_rays) + ")");
+    RegionOptions ro;
+    ro.tau_max_s = region_tau_max;
+    ro.rays = region_rays;
+    const DelayRegion r = delay_region(m, dm, m.integration.lambda, directions, ro);
+    if (!region_out.empty()) write_or_fail(region_out, with_plots(region_outputs(m, r), region_plot_scripts(), region_out));
+    if (json) std::cout << region_document(m, r).dump(2) << "\n";
+    else std::cout << region_table(m, r);
     return kOk;
   }
   if (*par) {

@@ -26,6 +26,7 @@
 #include "actuator_node.hpp"
 #include "actuator_option.hpp"
 #include "candump_sidecar.hpp"
+#include "delay_list.hpp"
 #include "excitation_options.hpp"
 #include "model_file.hpp"
 #include "model_options.hpp"
@@ -85,7 +86,9 @@ int run(int argc, char** argv) {
   analysis::add_model_argument(app, model_arg, "Model file (TOML): the physical stories are simulated here");
   app.add_option("--can", iface, "CAN interface")->capture_default_str();
   sim::add_excitation_options(app, excitation);  // the shaking table's ground motion
-  app.add_option("--delay-s", delay, "Actuator pure delay [s]")->required();
+  std::string delay_text;
+  app.add_option("--delay-s", delay_text, "Actuator pure delay [s]; T1,T2,...: one per actuator, in the order of the interface stories")
+      ->required();
   app.add_option("--dt", dt, "Controller tick [s] (default: the model's dt_s)");
   app.add_option("--dynamics", dynamics, "none | first:T | third:T,FN,ZETA (default: the model's [actuator], else none)");
   int rk4_steps = 4;
@@ -132,7 +135,7 @@ int run(int argc, char** argv) {
   using analysis::require_in_range;
   const auto given = [&](const char* name) { return app.count(name) > 0; };
   const std::tuple<const char*, double, analysis::ValueRange> ranged[] = {
-        {"--delay-s", delay, analysis::kActuatorDelayRange}, {"--jitter-s", jitter, analysis::kActuatorDelayRange},
+        {"--jitter-s", jitter, analysis::kActuatorDelayRange},
         {"--noise-m", noise_m, analysis::kDisplacementNoiseRange}, {"--noise-n", noise_n, analysis::kForceNoiseRange},
         {"--drop-rate", drop, analysis::kFrameRateRange}, {"--corrupt-rate", corrupt, analysis::kFrameRateRange},
         {"--duplicate-rate", duplicate, analysis::kFrameRateRange}, {"--stuck-at", stuck, analysis::kRunTimeRange},
@@ -143,7 +146,10 @@ int run(int argc, char** argv) {
     if (given(name)) require_in_range(name, value, range);
   if (given("--sample-lead-s") && !(lead >= 0.0 && lead < cfg.dt_s))
     throw BadInput("--sample-lead-s must be in [0, dt) = [0, " + std::to_string(cfg.dt_s) + ") s (got " + std::to_string(lead) + ")");
+  const std::vector<double> delays = sim::parse_delay_list(delay_text, model);
+  delay = delays.front();
   cfg.actuator.delay_s = delay;
+  if (delays.size() > 1) cfg.actuator.delays_s = delays;
   if (const std::string e = analysis::actuator_from_option("rths-actuator", "--dynamics", given("--dynamics"), dynamics, model, cfg.actuator);
       !e.empty())
     throw BadInput(e);
@@ -253,6 +259,7 @@ int run(int argc, char** argv) {
   nlohmann::json j = analysis::provenance_json("rths-actuator", &model);
   j["interface"] = iface;
   j["delay_s"] = delay;
+  if (delays.size() > 1) j["delays_s"] = delays;
   j["sample_lead_s"] = lead;
   j["controller_state"] = static_cast<int>(node.controller_state());
   j["node_state"] = static_cast<int>(node.state());

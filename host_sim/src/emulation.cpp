@@ -34,6 +34,10 @@ Histories run_once(const EmulationRequest& req, double delay_s, double dt, doubl
   o.dt_s = dt;
   o.lambda = req.model.integration.lambda;
   o.actuator.delay_s = delay_s;
+  if (!req.delays_s.empty()) {
+    o.actuator.delays_s = req.delays_s;
+    o.actuator.delay_s = req.delays_s.front();
+  }
   static_cast<model::Actuator&>(o.actuator) = req.actuator;
   o.duration_s = duration;
   o.controller = req.controller;
@@ -109,6 +113,7 @@ EmulationResult emulate(const EmulationRequest& req) {
   s["mode"] = req.mode == EmulationMode::paper ? "paper" : req.mode == EmulationMode::rig ? "rig" : "bus";
   s["dt_s"] = dt;
   s["delay_s"] = req.delay_s;
+  if (!req.delays_s.empty()) s["delays_s"] = req.delays_s;
   s["duration_s"] = duration;
   s["excitation"] = req.ground.source;
   s["stable"] = !run.diverged;

@@ -25,6 +25,7 @@ struct EmulationRequest {
   EmulationMode mode = EmulationMode::paper;
   double dt_s = 0.0;                   // 0: the model's
   double delay_s = 0.0;
+  std::vector<double> delays_s;       // rig and bus mode: one per actuator when they differ (empty: delay_s each)
   model::Actuator actuator;           // rig and bus mode: the actuator's dynamics (the model's [actuator], or the
                                       // option), which the controller declares too (ControllerConfig::actuator)
   control::ControllerConfig controller{};

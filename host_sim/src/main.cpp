@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 #include <new>
@@ -20,6 +21,7 @@
 #include "candump_sidecar.hpp"
 #include "compensation_option.hpp"
 #include "emulation.hpp"
+#include "delay_list.hpp"
 #include "excitation_options.hpp"
 #include "limit_file.hpp"
 #include "model_options.hpp"
@@ -32,6 +34,14 @@
 #include "value_range.hpp"
 
 namespace {
+
+// "delay 2 ms", or "delays 1, 3 ms" with one per actuator.
+std::string delays_label(const rths::sim::EmulationRequest& req) {
+  if (req.delays_s.empty()) return std::string("delay ") + rths::analysis::gp_number(req.delay_s * 1e3, 4) + " ms";
+  std::string t = "delays ";
+  for (std::size_t j = 0; j < req.delays_s.size(); ++j) t += std::string(j ? ", " : "") + rths::analysis::gp_number(req.delays_s[j] * 1e3, 4);
+  return t + " ms";
+}
 
 using namespace rths;
 
@@ -76,7 +86,7 @@ std::string plot_script(const sim::EmulationRequest& req, const nlohmann::json& 
          " tc 'red' boxed front\n";
   }
   const std::string title = req.model.name + ", " + (req.mode == sim::EmulationMode::paper ? "paper" : rig && req.mode == sim::EmulationMode::bus ? "bus" : "rig") +
-                            " mode, delay " + analysis::gp_number(req.delay_s * 1e3, 4) + " ms";
+                            " mode, " + delays_label(req);
   if (rig) b += "set multiplot layout 2,1 title " + analysis::gp_quote(title) + "\n";
   else b += "set title " + analysis::gp_quote(title) + "\n";
   b += "set ylabel 'floor displacement [m]'\n";
@@ -123,7 +133,7 @@ int run(int argc, char** argv) {
   std::string out_dir, mode = "paper", compensation = "none", interlock = "on", limit_path,
                                           scalar = "double", specimen_path, can_log_path;
   double delay = 0.0, dt = 0.0, tc = 0.0, comp_delay = -1.0, sample_lead = 0.0;
-  std::string actuator_text;
+  std::string actuator_text, delay_text;
   protocol::Scaling scaling;  // bus mode: rths-controller's and rths-actuator's defaults
   // A stroke that lets an emulated divergence show; the rates of the firmware's envelope.
   const control::CommandEnvelopeConfig envelope_defaults;
@@ -133,7 +143,9 @@ int run(int argc, char** argv) {
   auto* em = app.add_subcommand("emulate", "Run one emulated test and summarise it");
   analysis::add_model_argument(*em, model_arg);
   sim::add_excitation_options(*em, excitation);
-  em->add_option("--delay-s", delay, "Actuator delay [s]")->required();
+  em->add_option("--delay-s", delay_text,
+                 "Actuator delay [s]; T1,T2,...: one per actuator, in the order of their interface stories (rig and bus mode)")
+      ->required();
   em->add_option("--dt", dt, "Time step [s] (default: the model's dt_s)");
   em->add_option("--mode", mode,
                  "paper: whole frame + delayed force; rig: firmware controller + specimen; bus: rig mode through "
@@ -238,7 +250,8 @@ int run(int argc, char** argv) {
 
   sim::EmulationRequest req;
   req.model = analysis::load_model_file(model_arg.path, model_arg.settings);
-  analysis::require_in_range("--delay-s", delay, analysis::kActuatorDelayRange);
+  const std::vector<double> delays = sim::parse_delay_list(delay_text, req.model);
+  delay = delays.front();
   if (em->count("--compensated-delay-s") > 0)
     analysis::require_in_range("--compensated-delay-s", comp_delay, analysis::kActuatorDelayRange);
   if (em->count("--actuator-time-constant-s") > 0)
@@ -252,6 +265,10 @@ int run(int argc, char** argv) {
   if (mode != "paper" && mode != "rig" && mode != "bus") throw BadInput("--mode must be paper, rig or bus");
   req.mode = mode == "rig" ? sim::EmulationMode::rig : mode == "bus" ? sim::EmulationMode::bus : sim::EmulationMode::paper;
   const bool firmware = req.mode != sim::EmulationMode::paper;  // rig or bus: the controller runs
+  if (delays.size() > 1) {
+    if (!firmware) throw BadInput("--delay-s with one delay per actuator needs --mode rig or bus (paper mode applies one delay)");
+    req.delays_s = delays;
+  }
   for (const CLI::Option* o : {force_lsb, disp_lsb, lead, can_log})
     if (o->count() > 0 && req.mode != sim::EmulationMode::bus) throw BadInput(o->get_name() + " needs --mode bus");
   for (const CLI::Option* o : firmware_only)
@@ -355,8 +372,8 @@ int run(int argc, char** argv) {
     std::string outcome = sm["stable"].get<bool>() ? "stable" : "DIVERGED";
     if (sm["tripped"].get<bool>())
       outcome += ", TRIPPED(" + sm["trip_reason"].get<std::string>() + ") at " + std::to_string(sm["trip_time_s"].get<double>()) + " s";
-    std::printf("%s mode, delay %.4f ms: %s; peak |x| = %.4g m (no delay: %.4g m), RMS error vs no delay %.3g\n",
-                mode.c_str(), delay * 1e3, outcome.c_str(), largest(sm["peak_abs_disp_m"]),
+    std::printf("%s mode, %s: %s; peak |x| = %.4g m (no delay: %.4g m), RMS error vs no delay %.3g\n",
+                mode.c_str(), delays_label(req).c_str(), outcome.c_str(), largest(sm["peak_abs_disp_m"]),
                 largest(sm["no_delay_peak_abs_disp_m"]), sm["rms_error_vs_target_ratio"].get<double>());
     std::string written;  // what is there: without gnuplot, no image
     for (const auto& f : files) written += (written.empty() ? "" : ", ") + f.first;

@@ -8,6 +8,8 @@ namespace rths::sim {
 std::string validate(const ActuatorModel& m) {
   auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
   if (!finite_nonneg(m.delay_s)) return "actuator delay_s must be finite and >= 0";
+  for (const double d : m.delays_s)
+    if (!finite_nonneg(d)) return "actuator delays_s: each actuator's delay must be finite and >= 0";
   if (!finite_nonneg(m.jitter_s)) return "actuator jitter_s must be finite and >= 0";
   if (!std::isfinite(m.ramp_start_s) || !std::isfinite(m.ramp_end_s) || !finite_nonneg(m.ramp_end_delay_s))
     return "actuator delay ramp: times must be finite and the end delay >= 0";
@@ -30,6 +32,11 @@ double ServoActuator::delay_at(double t) const {
   return m.delay_s + (m.ramp_end_delay_s - m.delay_s) * (t - m.ramp_start_s) / (m.ramp_end_s - m.ramp_start_s);
 }
 
+double ServoActuator::delay_at(double t, int j) const {
+  const double base = delay_at(t);
+  return model_.delays_s.empty() ? base : base + (model_.delays_s[static_cast<std::size_t>(j)] - model_.delay_s);
+}
+
 void ServoActuator::command(double t_s, const Eigen::VectorXd& c) {
   double due = t_s + dt_;
   if (model_.jitter_s > 0.0) due += std::abs(jitter_(rng_)) * model_.jitter_s;
@@ -38,7 +45,21 @@ void ServoActuator::command(double t_s, const Eigen::VectorXd& c) {
 }
 
 void ServoActuator::reference(double t_s, Eigen::VectorXd& r, Eigen::VectorXd& dr) const {
-  const double s = t_s - delay_at(t_s);
+  if (model_.delays_s.empty()) {
+    trajectory(t_s - delay_at(t_s), r, dr);
+    return;
+  }
+  // Each actuator at its own delay: its component of the trajectory at its own time.
+  r.resize(n_);
+  dr.resize(n_);
+  for (int j = 0; j < n_; ++j) {
+    trajectory(t_s - delay_at(t_s, j), rj_, drj_);
+    r(j) = rj_(j);
+    dr(j) = drj_(j);
+  }
+}
+
+void ServoActuator::trajectory(double s, Eigen::VectorXd& r, Eigen::VectorXd& dr) const {
   // The segment that ends at or after s: at a breakpoint itself the slope is the one arriving
   // there, so that no delay and a tiny one give the same rate (with no delay every tick's sample
   // falls on the newest breakpoint, and a zero slope there would drop the specimen's damping force).
@@ -119,7 +140,9 @@ void ServoActuator::advance(double t_s, double h) {
 
 void ServoActuator::forget_before(double t_s) {
   // Keep the breakpoint at or before the earliest reference time still needed, and all after it.
-  const double max_delay = std::max({model_.delay_s, model_.ramp_end_delay_s}) + 10.0 * model_.jitter_s + dt_;
+  double spread = 0.0;  // the largest per-actuator offset
+  for (const double d : model_.delays_s) spread = std::max(spread, d - model_.delay_s);
+  const double max_delay = std::max({model_.delay_s, model_.ramp_end_delay_s}) + spread + 10.0 * model_.jitter_s + dt_;
   const double keep_from = t_s - max_delay;
   while (points_.size() > 2 && points_[1].t <= keep_from) points_.pop_front();
 }

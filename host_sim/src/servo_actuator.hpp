@@ -20,6 +20,7 @@
 #include <deque>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "rths/model/actuator.hpp"
 
@@ -30,6 +31,9 @@ using model::ActuatorDynamics;
 // The dynamics (model::Actuator) plus what only an emulated run has: the delay, its ramp, jitter.
 struct ActuatorModel : model::Actuator {
   double delay_s = 0.0;  // pure delay, >= 0
+  // One delay per actuator when they differ (size: the actuator count); empty: delay_s for each.
+  // The ramp and the jitter move every actuator's delay alike (by the ramp's change of delay_s).
+  std::vector<double> delays_s;
   double ramp_start_s = 0.0, ramp_end_s = 0.0, ramp_end_delay_s = 0.0;  // delay ramp; off when end <= start
   double jitter_s = 0.0;             // standard deviation of the extra delay of each breakpoint
   std::uint32_t seed = 1;            // of the jitter
@@ -40,7 +44,7 @@ std::string validate(const ActuatorModel& model);
 
 class ServoActuator {
  public:
-  // Precondition: validate(model) is empty, count >= 1, dt_s > 0.
+  // Precondition: validate(model) is empty, count >= 1, dt_s > 0, model.delays_s empty or of size count.
   ServoActuator(int count, double dt_s, const ActuatorModel& model);
 
   // Command c issued at t_s (to be reached at t_s + dt). Issue times must not decrease.
@@ -51,8 +55,10 @@ class ServoActuator {
   void position(double t_s, Eigen::VectorXd& u, Eigen::VectorXd& du) const;
   // Advances the dynamics over [t_s, t_s + h] (nothing to do for a pure delay).
   void advance(double t_s, double h);
-  // The delay in effect at t_s (the ramp; jitter not included).
+  // The delay in effect at t_s (the ramp; jitter not included): actuator 1's, and the table's.
   double delay_at(double t_s) const;
+  // Actuator j's (0-based): delay_at() plus its offset from delay_s.
+  double delay_at(double t_s, int j) const;
   // Moves the delay ramp (given in run time) onto this actuator's time axis: run time 0 is t_s.
   void start_ramp_at(double t_s) {
     model_.ramp_start_s += t_s;
@@ -64,6 +70,8 @@ class ServoActuator {
   bool dynamic() const { return model_.dynamics != ActuatorDynamics::none; }
 
  private:
+  // The interpolated command trajectory at time s (all actuators).
+  void trajectory(double s, Eigen::VectorXd& r, Eigen::VectorXd& dr) const;
   struct Breakpoint {
     double t;
     Eigen::VectorXd c;
@@ -77,7 +85,7 @@ class ServoActuator {
   Eigen::VectorXd y_, v_, dy_;  // first order: y_; third order: valve v_, position y_, rate dy_
   // Scratch, sized on first use and reused, so that position() and advance() do not allocate
   // (they run in every sub-step of the specimen). Not state: one thread uses an actuator.
-  mutable Eigen::VectorXd r_, dr_;
+  mutable Eigen::VectorXd r_, dr_, rj_, drj_;
   struct Stages {
     Eigen::VectorXd v, y, dy, a1, b1, c1, a2, b2, c2, a3, b3, c3, a4, b4, c4;
   } stages_;
