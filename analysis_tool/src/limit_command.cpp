@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "delay_region.hpp"
 #include "limit_file.hpp"
 #include "methods.hpp"
 #include "output_dir.hpp"
@@ -105,6 +106,48 @@ LimitBuild build_limit_at(const FrameModel& model, double dt_s, double margin_s,
   b.provenance["model_name"] = model.name;
   b.provenance["chosen"] = "the smaller critical delay of discrete-pade and discrete-exact at dt_s";
   b.provenance.update(extra_provenance);
+  b.provenance["results"] = nlohmann::json::array();
+  for (const CriticalDelayResult& r : b.results) b.provenance["results"].push_back(result_to_json(r));
+  return b;
+}
+
+LimitBuild build_region_limit(const FrameModel& model, double dt_s, double margin_s, const Eigen::Vector2d& direction) {
+  const DelayModel method = select_methods(std::string("discrete-exact"), 1, dt_s).front();
+  const DelayRegion region = delay_region(model, method, model.integration.lambda, {direction});
+  if (region.boxes.empty())
+    throw LimitBuildError("the two actuators' delays are stable along the direction given: no box edge to enforce");
+  const RegionBox& box = region.boxes.front();
+  const double smallest = std::min(box.corner_s(0), box.corner_s(1));
+  if (!(margin_s >= 0.0) || !(margin_s < smallest))
+    throw std::invalid_argument("--margin-s must be in [0, the box's smallest edge) = [0, " + std::to_string(smallest) + ") s (got " +
+                                std::to_string(margin_s) + ")");
+  LimitBuild b;
+  b.results = {region.equal, region.alone[0], region.alone[1]};
+  limit::LimitArtifact& a = b.artifact;
+  a = artifact_header(model);
+  a.method = limit::Method::discrete_exact;
+  a.pade_order = 0;
+  a.tau_cr_s = smallest;
+  a.omega_cr_rad_s = box.omega_rad_s;
+  a.critical_mode = static_cast<std::uint16_t>(nearest_mode(model, box.omega_rad_s));
+  a.margin_s = margin_s;
+  a.dt_s = dt_s;
+  certify_pure_delay(a);
+  a.actuator_count = 2;
+  a.actuator_tau_s = {};
+  a.actuator_tau_s[0] = box.corner_s(0);
+  a.actuator_tau_s[1] = box.corner_s(1);
+  limit::seal(a);
+
+  b.provenance["model_source"] = model.source;
+  b.provenance["model_name"] = model.name;
+  b.provenance["chosen"] = "per actuator: the corner of the largest box of delays inside the stable region (rths-analyze region, "
+                           "discrete-exact at dt_s) along the direction";
+  b.provenance["region"] = {{"direction", {direction(0), direction(1)}},
+                            {"box_tau_s", {box.corner_s(0), box.corner_s(1)}},
+                            {"interface_stories", region.interface_stories},
+                            {"tau_cr_alone_s", {region.alone[0].tau_cr_s, region.alone[1].tau_cr_s}},
+                            {"tau_cr_equal_s", region.equal.found ? nlohmann::json(region.equal.tau_cr_s) : nlohmann::json(nullptr)}};
   b.provenance["results"] = nlohmann::json::array();
   for (const CriticalDelayResult& r : b.results) b.provenance["results"].push_back(result_to_json(r));
   return b;

@@ -56,6 +56,14 @@ LimitBuild build_multi_rate_limit(const FrameModel& model, const MultiRateLoop& 
 LimitBuild build_rig_loop_limit(const FrameModel& model, const RigLoop& loop, double nominal_delay_s, double margin_s,
                                 double tau_max_s);
 
+// The limit of several actuators with their own delays (delay_region.hpp): discrete-exact at dt_s,
+// a threshold per actuator from the largest box of delays inside the stable region along
+// `direction` (its corner; the margin is taken off each at run time), tau_cr_s the smallest of
+// them, omega_cr where the box stops, critical_mode as for the multi-rate limit. Throws
+// std::invalid_argument for a frame without exactly two actuators or a margin not below every
+// corner, and LimitBuildError when the region has no edge in that direction.
+LimitBuild build_region_limit(const FrameModel& model, double dt_s, double margin_s, const Eigen::Vector2d& direction);
+
 // Where a limit is written: the JSON and the C++ header, one set (write_file_set): a failure
 // leaves both files as they were, and two runs never mix their halves.
 struct LimitFiles {

@@ -78,6 +78,10 @@ void check_writable_v3(const limit::LimitArtifact& a) {
     require_finite(v.lo_s, "stable_intervals");
     require_finite(v.hi_s, "stable_intervals");
   }
+  if (a.actuator_count > limit::kMaxActuators)
+    throw std::invalid_argument("limit artifact actuator_count " + std::to_string(a.actuator_count) + " is above " +
+                                std::to_string(limit::kMaxActuators) + " and cannot be written");
+  for (const double t : a.actuator_tau_s) require_finite(t, "actuator_tau_s");
 }
 
 // --- reading --------------------------------------------------------------------------------
@@ -167,11 +171,11 @@ class Reader {
 
 // Every key the format has. Anything else is refused: a reader of the file would take it for
 // part of the limit (a "trip_threshold_ms" the firmware never sees), or it is a typo of a key.
-constexpr std::array<std::string_view, 24> kKnownKeys{
+constexpr std::array<std::string_view, 25> kKnownKeys{
     "tool",           "format_version", "tool_version",     "method",           "pade_order",     "critical_mode",
     "story_count",    "tau_cr_s",         "omega_cr_rad_s",   "margin_s",       "trip_threshold_s",
     "dt_s",           "lambda",           "substeps",         "command_order",  "target_latency_ticks",
-    "compensation",   "actuator",         "nominal_delay_s",  "stable_delay_intervals_s",
+    "compensation",   "actuator",         "nominal_delay_s",  "stable_delay_intervals_s", "actuator_tau_s",
     "model_sha256",   "integrity_sha256", "provenance",       "note"};
 constexpr std::array<std::string_view, 3> kCompensationKeys{"mode", "order", "compensated_delay_s"};
 constexpr std::array<std::string_view, 4> kActuatorKeys{"dynamics", "time_constant_s", "natural_frequency_hz",
@@ -186,7 +190,8 @@ Enum named(const Reader& r, const char* key, const Enum (&values)[N], Name name)
   r.fail_key(key, "must be " + one_of(values, name));
 }
 
-// Formats before 3 certify a pure delay on an uncompensated loop only: refused with the way out.
+// Formats before 4: refused with the way out (3 has no per-actuator thresholds; 1 and 2 certify a
+// pure delay on an uncompensated loop only).
 void refuse_old_format(const Reader& r, std::uint32_t version) {
   if (version == limit::kFormatVersion) return;
   if (version == 1 || version == 2)
@@ -194,6 +199,9 @@ void refuse_old_format(const Reader& r, std::uint32_t version) {
            " (written by rths 0.1.0 and earlier) is no longer read: format 3 also records the compensation, the actuator "
            "and the stable delay intervals it certifies. Regenerate the file from its model with rths-analyze limit "
            "MODEL --margin-s M --out FILE, with the --dt, rate, --compensation and --actuator options of the loop you run");
+  if (version == 3)
+    r.fail("format_version 3 (written by rths 0.2.0) is no longer read: format 4 also records a threshold per actuator "
+           "(actuator_tau_s). Regenerate the file from its model with rths-analyze limit, with the options it was made with");
   r.fail_key("format_version", "is " + std::to_string(version) + ": this tool reads format " +
                                    std::to_string(limit::kFormatVersion));
 }
@@ -270,6 +278,16 @@ limit::LimitArtifact read_artifact(const json& j, std::string context) {
     if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
       r.fail_key("stable_delay_intervals_s", "entry " + std::to_string(i + 1) + " must be [lo, hi], two numbers");
     a.stable_intervals[i] = {v[0].get<double>(), v[1].get<double>()};
+  }
+  // One delay edge per actuator (the region's box), or none: [].
+  const json& per = r.at("actuator_tau_s");
+  if (!per.is_array() || per.size() > limit::kMaxActuators)
+    r.fail_key("actuator_tau_s", "must be a list of at most " + std::to_string(limit::kMaxActuators) +
+                                     " delays in seconds, one per actuator ([] for one limit for every actuator)");
+  a.actuator_count = static_cast<std::uint8_t>(per.size());
+  for (std::size_t i = 0; i < per.size(); ++i) {
+    if (!per[i].is_number()) r.fail_key("actuator_tau_s", "entry " + std::to_string(i + 1) + " must be a number");
+    a.actuator_tau_s[i] = per[i].get<double>();
   }
 
   a.model_sha256 = r.digest("model_sha256");
@@ -380,6 +398,9 @@ nlohmann::json limit_to_json(const limit::LimitArtifact& a, const nlohmann::json
   for (int i = 0; i < a.interval_count && i < limit::kMaxStableIntervals; ++i)
     intervals.push_back({a.stable_intervals[static_cast<std::size_t>(i)].lo_s, a.stable_intervals[static_cast<std::size_t>(i)].hi_s});
   j["stable_delay_intervals_s"] = intervals;
+  json per = json::array();
+  for (int i = 0; i < a.actuator_count && i < limit::kMaxActuators; ++i) per.push_back(a.actuator_tau_s[static_cast<std::size_t>(i)]);
+  j["actuator_tau_s"] = per;
   j["model_sha256"] = hex(a.model_sha256);
   j["integrity_sha256"] = hex(a.integrity_sha256);
   j["provenance"] = provenance;
@@ -490,6 +511,10 @@ std::string limit_to_header(const limit::LimitArtifact& a, std::string_view mode
     const limit::DelayInterval& v = a.stable_intervals[static_cast<std::size_t>(i)];
     out << (i > 0 ? "," : "") << "\n        {" << number(v.lo_s) << ", " << number(v.hi_s) << "}";
   }
+  out << "}},\n";
+  out << "    .actuator_count = " << static_cast<unsigned>(a.actuator_count) << ",\n"
+      << "    .actuator_tau_s = {{";
+  for (int i = 0; i < limit::kMaxActuators; ++i) out << (i > 0 ? ", " : "") << number(a.actuator_tau_s[static_cast<std::size_t>(i)]);
   out << "}},\n";
   out << "    .model_sha256 = " << byte_list(a.model_sha256) << ",\n"
       << "    .integrity_sha256 = " << byte_list(a.integrity_sha256) << ",\n"

@@ -137,6 +137,24 @@ std::string format_seconds(double s) {
   return buf;
 }
 
+// --direction D1,D2: a box's shape, two positive numbers.
+Eigen::Vector2d parse_direction(const std::string& d) {
+  const std::size_t comma = d.find(',');
+  char* end = nullptr;
+  Eigen::Vector2d v(0.0, 0.0);
+  bool ok = comma != std::string::npos;
+  if (ok) {
+    const std::string a = d.substr(0, comma), b = d.substr(comma + 1);
+    v(0) = std::strtod(a.c_str(), &end);
+    ok = !a.empty() && *end == '\0';
+    v(1) = std::strtod(b.c_str(), &end);
+    ok = ok && !b.empty() && *end == '\0';
+  }
+  if (!ok || !(v(0) > 0.0) || !(v(1) > 0.0) || !std::isfinite(v(0)) || !std::isfinite(v(1)))
+    throw BadInput("--direction must be D1,D2 with two positive numbers (got '" + d + "')");
+  return v;
+}
+
 void write_or_fail(const std::string& dir, const OutputFiles& files) {
   try {
     write_outputs(dir, files);
@@ -261,6 +279,12 @@ int run(int argc, char** argv) {
       ->allow_extra_args(false);
   lim->add_option("--samples", limit_samples, "With --percentile: Monte Carlo samples")->capture_default_str();
   lim->add_option("--seed", limit_seed, "With --percentile: seed of the draws")->capture_default_str();
+  bool per_actuator = false;
+  std::string limit_direction = "1,1";
+  lim->add_flag("--per-actuator", per_actuator,
+                "Two actuators with their own delays: a threshold each, the corner of the largest box of delays inside the "
+                "stable region (rths-analyze region, discrete-exact) along --direction");
+  lim->add_option("--direction", limit_direction, "With --per-actuator: D1,D2, the box's shape (tau1 : tau2)")->capture_default_str();
 
   // locus
   std::string out_dir;
@@ -446,6 +470,9 @@ int run(int argc, char** argv) {
     loop.compensation = rig_loop_compensation(compensation, lim->count("--compensated-delay-s") > 0, compensated_delay);
     const bool rig = loop.compensation.mode != rths::control::CompensationMode::none ||
                      loop.actuator.dynamics != rths::model::ActuatorDynamics::none;
+    if (rig && per_actuator)
+      throw BadInput("--per-actuator is for the pure-delay loop: the rig loop's (with --compensation or actuator dynamics) holds stable intervals");
+    if (!per_actuator && lim->count("--direction") > 0) throw BadInput("--direction is read with --per-actuator only");
     if (rig && lim->count("--percentile") > 0)
       throw BadInput("--percentile is for the pure-delay limit: the rig loop's (with --compensation or actuator dynamics) has stable intervals, not one tau_cr");
     if (lim->count("--percentile") == 0 && (lim->count("--vary") > 0 || lim->count("--samples") > 0 || lim->count("--seed") > 0))
@@ -472,6 +499,10 @@ int run(int argc, char** argv) {
           rig_tau_max = default_rig_tau_max(exact, nominal_delay);
         }
         b = build_rig_loop_limit(m, loop, nominal_delay, margin, rig_tau_max);
+      } else if (per_actuator) {
+        if (lim->count("--percentile") > 0 || rates.substeps > 1)
+          throw BadInput("--per-actuator is for the single-rate pure-delay loop (not with --percentile or --substeps)");
+        b = build_region_limit(m, effective_dt(m, dt), margin, parse_direction(limit_direction));
       } else if (lim->count("--percentile") > 0) {
         if (rates.substeps > 1) throw BadInput("--percentile is for the single-rate loop's limit (not with --substeps)");
         if (!(percentile > 0.0 && percentile < 100.0)) throw BadInput("--percentile must be in (0, 100) (got " + gp_number(percentile, 6) + ")");
@@ -523,6 +554,13 @@ int run(int argc, char** argv) {
         std::printf("%s [%.4f, %.4f] ms", i > 0 ? "," : "", a.stable_intervals[i].lo_s * 1e3, a.stable_intervals[i].hi_s * 1e3);
       std::printf(" (the margin inside each edge)\n");
     }
+    if (a.per_actuator()) {
+      std::printf("limit: a threshold per actuator, the box along %s:", limit_direction.c_str());
+      for (int j = 0; j < a.actuator_count; ++j)
+        std::printf("%s actuator %d below %.4f ms (trip at %.4f ms)", j > 0 ? "," : "", j + 1, a.actuator_tau_s[j] * 1e3,
+                    a.trip_threshold_s(j) * 1e3);
+      std::printf("\n");
+    }
     if (b.provenance.contains("percentile")) {
       const nlohmann::json& pc = b.provenance["percentile"];
       double nominal = 1.0;
@@ -560,19 +598,7 @@ int run(int argc, char** argv) {
     const DelayModel dm = select_methods(name, 1, effective_dt(m, dt)).front();
     std::vector<Eigen::Vector2d> directions;
     for (const std::string& d : region_directions.empty() ? std::vector<std::string>{"1,1"} : region_directions) {
-      const std::size_t comma = d.find(',');
-      char* end = nullptr;
-      Eigen::Vector2d v(0.0, 0.0);
-      bool ok = comma != std::string::npos;
-      if (ok) {
-        const std::string a = d.substr(0, comma), b = d.substr(comma + 1);
-        v(0) = std::strtod(a.c_str(), &end);
-        ok = !a.empty() && *end == '\0';
-        v(1) = std::strtod(b.c_str(), &end);
-        ok = ok && !b.empty() && *end == '\0';
-      }
-      if (!ok || !(v(0) > 0.0) || !(v(1) > 0.0) || !std::isfinite(v(0)) || !std::isfinite(v(1)))
-        throw BadInput("--direction must be D1,D2 with two positive numbers (got '" + d + "')");
+      const Eigen::Vector2d v = parse_direction(d);
       directions.push_back(v);
     }
     if (reg->count("--tau-max-s") > 0) require_in_range("--tau-max-s", region_tau_max, kRigLoopTauMaxRange);

@@ -56,6 +56,25 @@ bool intervals_make_sense(const LimitArtifact& a) {
   return a.interval_count == 1 && a.stable_intervals[0].lo_s == 0.0 && a.nominal_delay_s == 0.0;
 }
 
+// No per-actuator thresholds (all zero), or one per actuator for 2..kMaxActuators actuators from
+// the region of the exact delays, each above the margin, tau_cr_s the smallest.
+bool actuator_thresholds_make_sense(const LimitArtifact& a) {
+  const int n = a.actuator_count;
+  if (n == 1 || n > kMaxActuators) return false;
+  if (n > 0 && a.method != Method::discrete_exact) return false;
+  double smallest = 0.0;
+  for (int j = 0; j < kMaxActuators; ++j) {
+    const double t = a.actuator_tau_s[static_cast<std::size_t>(j)];
+    if (j >= n) {
+      if (t != 0.0 || std::signbit(t)) return false;
+      continue;
+    }
+    if (!(std::isfinite(t) && t > a.margin_s)) return false;
+    smallest = j == 0 ? t : std::fmin(smallest, t);
+  }
+  return n == 0 || smallest == a.tau_cr_s;
+}
+
 bool values_make_sense(const LimitArtifact& a) {
   const double doubles[] = {a.tau_cr_s, a.omega_cr_rad_s, a.margin_s, a.dt_s, a.lambda};
   for (double d : doubles) {
@@ -85,7 +104,7 @@ bool values_make_sense(const LimitArtifact& a) {
   if (a.story_count == 0) return false;
   // Modes are numbered from 1; 0 names a pole that the delay itself creates (it has no mode).
   if (a.critical_mode > a.story_count) return false;
-  if (!setup_makes_sense(a) || !intervals_make_sense(a)) return false;
+  if (!setup_makes_sense(a) || !intervals_make_sense(a) || !actuator_thresholds_make_sense(a)) return false;
   // The firmware may print tool_version as a C string.
   bool terminated = false;
   for (char c : a.tool_version) terminated = terminated || c == '\0';
@@ -95,7 +114,7 @@ bool values_make_sense(const LimitArtifact& a) {
 }  // namespace
 
 crypto::Sha256Digest compute_integrity(const LimitArtifact& a) {
-  static constexpr char kTag[] = "rths-limit-v3";
+  static constexpr char kTag[] = "rths-limit-v4";
   crypto::Sha256 hasher;
   hasher.update(kTag, sizeof kTag - 1);  // without the NUL
   update_le(hasher, a.format_version);
@@ -125,6 +144,8 @@ crypto::Sha256Digest compute_integrity(const LimitArtifact& a) {
     update_double(hasher, v.lo_s);
     update_double(hasher, v.hi_s);
   }
+  update_le(hasher, a.actuator_count);
+  for (const double t : a.actuator_tau_s) update_double(hasher, t);
   hasher.update(a.model_sha256.data(), a.model_sha256.size());
   return hasher.finish();
 }
@@ -136,7 +157,7 @@ const char* describe(ArmCheck result) {
     case ArmCheck::ok:
       return "The limit artifact is valid for this model, time step, lambda, loop rates, compensation and actuator.";
     case ArmCheck::bad_format_version:
-      return "The limit artifact has a format version this firmware does not understand (format 3 is "
+      return "The limit artifact has a format version this firmware does not understand (format 4 is "
              "read; regenerate older ones with rths-analyze limit).";
     case ArmCheck::integrity_mismatch:
       return "The limit artifact is corrupt or was edited: its integrity digest does not match.";
@@ -161,6 +182,9 @@ const char* describe(ArmCheck result) {
     case ArmCheck::actuator_mismatch:
       return "The limit artifact was computed for a different actuator (its dynamics or their "
              "parameters).";
+    case ArmCheck::actuator_count_mismatch:
+      return "The limit artifact holds a threshold per actuator for another number of actuators than "
+             "the controller drives.";
   }
   return "Unknown arming check result.";
 }
@@ -182,6 +206,8 @@ ArmCheck check_for_arming(const LimitArtifact& artifact, const crypto::Sha256Dig
   if (!(artifact.rates() == setup.rates)) return ArmCheck::rate_mismatch;
   if (!model::same_compensation(artifact.compensation, setup.compensation)) return ArmCheck::compensation_mismatch;
   if (!model::same_dynamics(artifact.actuator, setup.actuator)) return ArmCheck::actuator_mismatch;
+  if (artifact.per_actuator() && setup.actuators != 0 && artifact.actuator_count != setup.actuators)
+    return ArmCheck::actuator_count_mismatch;
   return ArmCheck::ok;
 }
 

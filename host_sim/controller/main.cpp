@@ -41,6 +41,7 @@
 #include "rths/hal/linux/linux_monotonic_clock.hpp"
 #include "rths/hal/linux/realtime_setup.hpp"
 #include "rths/hal/linux/socketcan_port.hpp"
+#include "rths/model/partition.hpp"
 #include "rths/protocol/layout.hpp"
 #include "rths/version.hpp"
 #include "value_range.hpp"
@@ -169,12 +170,12 @@ bool close_log(sim::CandumpLogFiles& logs) {
   return e.empty();
 }
 
-template <int N>
+template <int N, int R>
 int run_node(const Settings& s) {
   hal::LinuxMonotonicClock clock;
   hal::SocketCanPort port(clock);  // opened once the controller is armed: a refusal needs no bus
 
-  auto node = std::make_unique<control::ControllerNode<N, 1, double>>(port, s.protocol, s.run.dt);
+  auto node = std::make_unique<control::ControllerNode<N, R, double>>(port, s.protocol, s.run.dt);
   auto& ctl = node->controller();
   const auto cs = ctl.configure(s.run.model.stories.data(), s.run.model.stories.size(), s.run.dt, s.run.model.integration.lambda, s.run.controller);
   if (cs != control::ConfigureStatus::ok) throw BadInput(sim::describe_configure_failure(ctl, cs));
@@ -231,7 +232,7 @@ int run_node(const Settings& s) {
   std::vector<std::array<double, 5>> history;
   history.reserve(static_cast<std::size_t>(expected_ticks));
   // The evaluation's samples (run_evaluation.hpp), reserved here: the loop does not allocate.
-  sim::ControllerRecorder recorder(s.run.model.stories, 1, static_cast<std::size_t>(expected_ticks), s.run.dt);
+  sim::ControllerRecorder recorder(s.run.model.stories, R, static_cast<std::size_t>(expected_ticks), s.run.dt);
 
   hal::AbsoluteTimeTick tick(static_cast<std::uint64_t>(std::llround(s.run.dt * 1e9)));
   tick.start();
@@ -247,7 +248,7 @@ int run_node(const Settings& s) {
     hal::TickInfo info;
     tick.wait_next(info);
     const std::uint64_t t_begin = clock.now_ns();
-    const control::TickOutput<1> out = node->tick(source, last_duration);
+    const control::TickOutput<R> out = node->tick(source, last_duration);
     const std::uint64_t t_end = clock.now_ns();
     if (node->last_tick_had_feedback() && last_send_ns != 0 && node->last_feedback_timestamp_ns() > last_send_ns)
       latency.record(node->last_feedback_timestamp_ns() - last_send_ns);
@@ -304,6 +305,14 @@ int run_node(const Settings& s) {
   j["trip_reason"] = ctl.state() == control::State::tripped ? nlohmann::json(control::to_string(ctl.trip_reason())) : nlohmann::json();
   j["trip_time_s"] = ctl.state() == control::State::tripped ? nlohmann::json(ctl.trip_time_s()) : nlohmann::json();
   j["trip_threshold_s"] = ctl.trip_threshold_s();
+  if (s.run.limit && s.run.limit->per_actuator()) {
+    nlohmann::json per = nlohmann::json::array();
+    for (int i = 0; i < R; ++i) per.push_back(ctl.trip_threshold_s(i));
+    j["actuator_trip_thresholds_s"] = per;
+  }
+  nlohmann::json estimates = nlohmann::json::array();
+  for (int i = 0; i < R; ++i) estimates.push_back(ctl.actuator_delay_s(i));
+  j["final_actuator_delay_estimates_s"] = estimates;
   j["peak_residual_delay_s"] = peak_residual_s;
   j["ticks"] = run_ticks;
   j["realtime"] = {{"sched_fifo", rt.fifo_applied}, {"priority", rt.priority}, {"mlockall", rt.memory_locked},
@@ -414,12 +423,24 @@ int run(int argc, char** argv) {
         analysis::require_in_range("--displacement-lsb-m", disp_lsb, analysis::kDisplacementLsbRange);
   int n = 0;
   for (const auto& st : s.run.model.stories) n += st.mass_from == model::Substructure::numerical;
-  switch (n) {
-    case 1: return run_node<1>(s);
-    case 2: return run_node<2>(s);
-    case 3: return run_node<3>(s);
-    default: throw BadInput("rths-controller is built for 1-3 numerical floors and one actuator (this model: " + std::to_string(n) + ")");
+  const int r = static_cast<int>(model::interface_count(s.run.model.stories.data(), s.run.model.stories.size()));
+  s.protocol.actuator_count = static_cast<std::uint8_t>(r);  // the frames carry one value per actuator
+  if (r == 1) {
+    switch (n) {
+      case 1: return run_node<1, 1>(s);
+      case 2: return run_node<2, 1>(s);
+      case 3: return run_node<3, 1>(s);
+      default: break;
+    }
+  } else if (r == 2) {
+    switch (n) {
+      case 2: return run_node<2, 2>(s);
+      case 3: return run_node<3, 2>(s);
+      default: break;
+    }
   }
+  throw BadInput("rths-controller is built for 1-3 numerical floors with one actuator and 2-3 with two (this model: " +
+                 std::to_string(n) + " numerical floors, " + std::to_string(r) + " actuators)");
 }
 
 }  // namespace

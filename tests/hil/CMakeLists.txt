@@ -61,6 +61,12 @@ add_test(NAME hil.evaluation
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/evaluation_hil.py" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/evaluation")
 set_tests_properties(hil.evaluation PROPERTIES LABELS hil TIMEOUT 1800 FIXTURES_REQUIRED hil_vm COST 400)
 
+# Issue 20: two actuators with their own delays over vcan0, a limit with a threshold per actuator:
+# the point inside its box completes, the point outside the stable region trips (region_hil.py).
+add_test(NAME hil.two_actuators
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/region_hil.py" --bin "${CMAKE_BINARY_DIR}" --work "${CMAKE_CURRENT_BINARY_DIR}/two_actuators")
+set_tests_properties(hil.two_actuators PROPERTIES LABELS hil TIMEOUT 900 FIXTURES_REQUIRED hil_vm)
+
 # run-in-vm.sh --mode native|auto, tested on a kernel that has vcan: inside the VM.
 add_test(NAME hil.native_mode
   COMMAND bash "${_vm}/native_mode.sh" --work "${CMAKE_CURRENT_BINARY_DIR}/native_mode")

@@ -93,6 +93,27 @@ for q in points:
         check(all(abs(j1[i] - (q[i] + dt)) <= dt + 1e-12 for i in range(2)),
               f"J1 per actuator {[round(v * 1e3, 4) for v in j1]} ms: each its own delay plus one tick, within one tick")
 
+# A limit with a threshold per actuator (limit --per-actuator, the box along 1,3: actuator 1 below
+# 1.66 ms, actuator 2 below 4.97 ms, margin 0.3 ms), armed in rig mode on a sine sweep: each
+# actuator's estimate is held to its own threshold.
+limit = os.path.join(work, "limit_1_3.json")
+run(analyze, "limit", model, "--per-actuator", "--direction", "1,3", "--margin-s", "0.0003", "--out", limit)
+lim = json.load(open(limit))
+check(lim["format_version"] == 4 and len(lim["actuator_tau_s"]) == 2 and lim["tau_cr_s"] == min(lim["actuator_tau_s"]),
+      f"limit --per-actuator: {lim['actuator_tau_s']}, tau_cr the smaller")
+for (t1, t2), trips in (((0.001, 0.004), False), ((0.0008, 0.0042), False), ((0.0025, 0.001), True)):
+    out = os.path.join(work, f"interlock_{t1 * 1e3:g}_{t2 * 1e3:g}")
+    s = json.loads(run(sim, "emulate", model, "--excitation", "sine-sweep", "--delay-s", f"{t1},{t2}", "--mode", "rig", "--limit", limit,
+                       "--out", out, "--json").stdout)
+    check(s["tripped"] == trips and (not trips or s["trip_reason"] == "delay_limit"),
+          f"({t1 * 1e3:g}, {t2 * 1e3:g}) ms against the box's (1.36, 4.67) ms trip edges: "
+          f"{'trips' if trips else 'no trip'} ({s['final_state']} {s['trip_reason'] or ''})")
+r = run(analyze, "limit", os.path.join(source, "examples", "paper_2dof.toml"), "--per-actuator", "--margin-s", "0.001",
+        "--out", os.path.join(work, "x.json"), expect=2)
+check("two actuators" in r.stderr and not os.path.exists(os.path.join(work, "x.json")), f"--per-actuator on one actuator: {r.stderr.strip()}")
+r = run(analyze, "limit", model, "--direction", "1,2", "--margin-s", "0.001", "--out", os.path.join(work, "x.json"), expect=2)
+check("--direction is read with --per-actuator only" in r.stderr, f"--direction alone: {r.stderr.strip()}")
+
 # The intercepts are the single-actuator tau_cr (the JSON's own, from the frame with the other
 # actuator undelayed).
 for i, key in enumerate(("tau1_s", "tau2_s")):

@@ -104,6 +104,12 @@ inline rths::limit::LoopSetup rig_loop_setup() {
 }
 
 // Every field, doubles by their bits.
+inline bool same_threshold_bits(const LimitArtifact& x, const LimitArtifact& y) {
+  for (std::size_t i = 0; i < x.actuator_tau_s.size(); ++i)
+    if (bits(x.actuator_tau_s[i]) != bits(y.actuator_tau_s[i])) return false;
+  return true;
+}
+
 inline bool same_bits(const LimitArtifact& x, const LimitArtifact& y) {
   return x.format_version == y.format_version && x.tool_version == y.tool_version &&
          x.method == y.method && x.pade_order == y.pade_order &&
@@ -117,7 +123,8 @@ inline bool same_bits(const LimitArtifact& x, const LimitArtifact& y) {
          bits(x.actuator.natural_frequency_hz) == bits(y.actuator.natural_frequency_hz) &&
          bits(x.actuator.damping_ratio) == bits(y.actuator.damping_ratio) &&
          bits(x.nominal_delay_s) == bits(y.nominal_delay_s) && x.interval_count == y.interval_count &&
-         same_interval_bits(x, y) && x.model_sha256 == y.model_sha256 && x.integrity_sha256 == y.integrity_sha256;
+         same_interval_bits(x, y) && x.actuator_count == y.actuator_count && same_threshold_bits(x, y) &&
+         x.model_sha256 == y.model_sha256 && x.integrity_sha256 == y.integrity_sha256;
 }
 
 // The five doubles, addressable so a test can loop over them.

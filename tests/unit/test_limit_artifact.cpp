@@ -1,5 +1,6 @@
 // The limit artifact (rths/limit/limit_artifact.hpp): sealing and the arming checks in order. Its
 // JSON and C++ header forms, written by the analysis tool: test_limit_file.cpp.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <iterator>
@@ -38,6 +39,8 @@ TEST(LimitArtifact, IsConstexprAggregate) {
                                .nominal_delay_s = 0.0,
                                .interval_count = 1,
                                .stable_intervals = {{{0.0, 0.5}}},
+                               .actuator_count = 0,
+                               .actuator_tau_s = {},
                                .model_sha256 = {},
                                .integrity_sha256 = {}};
   static_assert(a.trip_threshold_s() == 0.375);
@@ -46,12 +49,13 @@ TEST(LimitArtifact, IsConstexprAggregate) {
 }
 
 TEST(LimitArtifact, KnownIntegrityDigest) {
-  // python3: hashlib.sha256(b"rths-limit-v3" + struct.pack("<I", 3) + b"0.1.0".ljust(16, b"\0")
+  // python3: hashlib.sha256(b"rths-limit-v4" + struct.pack("<I", 4) + b"0.1.0".ljust(16, b"\0")
   //   + struct.pack("<BBHI", 1, 2, 1, 3) + struct.pack("<ddddd", 0.0123, 37.5, 0.002, 1/1024, 4.0)
   //   + struct.pack("<HBB", 1, 0, 0) + struct.pack("<BId", 0, 0, 0.0) + struct.pack("<Bddd", 0, 0.0, 0.0, 0.7)
-  //   + struct.pack("<dB", 0.0, 1) + struct.pack("<dd", 0.0, 0.0123) + bytes(16 * 7) + model_digest).hexdigest()
-  // (292 bytes; model_digest: ModelHash.KnownDigest's)
-  STRCMP_EQUAL("31373bcad21c0208b00525ea2ff524942af3fe10bcec8f99f49b72268129cda7",
+  //   + struct.pack("<dB", 0.0, 1) + struct.pack("<dd", 0.0, 0.0123) + bytes(16 * 7)
+  //   + struct.pack("<B", 0) + bytes(8 * 4) + model_digest).hexdigest()
+  // (325 bytes; model_digest: ModelHash.KnownDigest's)
+  STRCMP_EQUAL("c9c7e25a98edda10295a4cc174dee9e4a46a39ceb2acf20d6b3625e8c89125f2",
                hex_of(rths::limit::compute_integrity(unsealed_artifact())).c_str());
 }
 
@@ -68,7 +72,7 @@ TEST(LimitArtifact, UnsealedIsIntegrityMismatch) {
 }
 
 TEST(LimitArtifact, BadFormatVersion) {
-  for (std::uint32_t v : {0u, 1u, 2u, 4u, 0xffffffffu}) {
+  for (std::uint32_t v : {0u, 1u, 2u, 3u, 5u, 0xffffffffu}) {
     LimitArtifact a = unsealed_artifact();
     a.format_version = v;
     rths::limit::seal(a);
@@ -124,6 +128,62 @@ TEST(LimitArtifact, EveryOtherFieldIsCoveredByIntegrity) {
     CHECK_TRUE(tampered([i](LimitArtifact& a) { a.stable_intervals[i].lo_s = with_bit_flipped(a.stable_intervals[i].lo_s, 3); }));
     CHECK_TRUE(tampered([i](LimitArtifact& a) { a.stable_intervals[i].hi_s = with_bit_flipped(a.stable_intervals[i].hi_s, 3); }));
   }
+  CHECK_TRUE(tampered([](LimitArtifact& a) { a.actuator_count = 2; }));
+  for (std::size_t i = 0; i < rths::limit::kMaxActuators; ++i)
+    CHECK_TRUE(tampered([i](LimitArtifact& a) { a.actuator_tau_s[i] = 1e-300; }));
+}
+
+namespace {
+// A limit with a threshold per actuator, as rths-analyze limit --per-actuator writes it: the
+// discrete-exact method, tau_cr the smaller corner.
+LimitArtifact per_actuator_artifact(double tau1, double tau2) {
+  LimitArtifact a = unsealed_artifact();
+  a.method = Method::discrete_exact;
+  a.pade_order = 0;
+  a.tau_cr_s = std::min(tau1, tau2);
+  a.stable_intervals[0] = {0.0, a.tau_cr_s};
+  a.actuator_count = 2;
+  a.actuator_tau_s[0] = tau1;
+  a.actuator_tau_s[1] = tau2;
+  rths::limit::seal(a);
+  return a;
+}
+}  // namespace
+
+TEST(LimitArtifact, PerActuatorThresholds) {
+  const LimitArtifact a = per_actuator_artifact(0.004, 0.009);
+  CHECK_TRUE(arm(a) == ArmCheck::ok);
+  CHECK_TRUE(a.per_actuator());
+  DOUBLES_EQUAL(0.004 - 0.002, a.trip_threshold_s(0), 0.0);  // 4 ms less the 2 ms margin
+  DOUBLES_EQUAL(0.009 - 0.002, a.trip_threshold_s(1), 0.0);
+  DOUBLES_EQUAL(0.004 - 0.002, a.trip_threshold_s(), 0.0);   // the smaller
+  // Without them every actuator has the one threshold.
+  const LimitArtifact one = valid_artifact();
+  CHECK_FALSE(one.per_actuator());
+  DOUBLES_EQUAL(one.trip_threshold_s(), one.trip_threshold_s(1), 0.0);
+  // The controller's actuator count must be the artifact's.
+  rths::limit::LoopSetup setup;
+  setup.actuators = 3;
+  CHECK_TRUE(rths::limit::check_for_arming(a, reference_model_hash(), kDt, kLambda, setup) == ArmCheck::actuator_count_mismatch);
+  setup.actuators = 2;
+  CHECK_TRUE(rths::limit::check_for_arming(a, reference_model_hash(), kDt, kLambda, setup) == ArmCheck::ok);
+  setup.actuators = 1;
+  CHECK_TRUE(rths::limit::check_for_arming(one, reference_model_hash(), kDt, kLambda, setup) == ArmCheck::ok);
+  // Values that make no sense, each refused.
+  const auto bad = [](auto change) {
+    LimitArtifact b = per_actuator_artifact(0.004, 0.009);
+    change(b);
+    rths::limit::seal(b);
+    return arm(b) == ArmCheck::bad_values;
+  };
+  CHECK_TRUE(bad([](LimitArtifact& b) { b.actuator_count = 1; }));                        // one actuator: the plain limit's
+  CHECK_TRUE(bad([](LimitArtifact& b) { b.actuator_count = rths::limit::kMaxActuators + 1; }));
+  CHECK_TRUE(bad([](LimitArtifact& b) { b.actuator_tau_s[1] = 0.0015; }));                // below the margin
+  CHECK_TRUE(bad([](LimitArtifact& b) { b.actuator_tau_s[1] = std::nan(""); }));
+  CHECK_TRUE(bad([](LimitArtifact& b) { b.actuator_tau_s[2] = 0.005; }));                 // an unused one not 0
+  CHECK_TRUE(bad([](LimitArtifact& b) { b.actuator_tau_s[0] = 0.005; }));                 // tau_cr no longer the smaller
+  CHECK_TRUE(bad([](LimitArtifact& b) { b.method = Method::discrete_pade, b.pade_order = 1; }));  // not the region's method
+  CHECK_TRUE(bad([](LimitArtifact& b) { b.actuator_count = 0; }));                        // thresholds left behind
 }
 
 TEST(LimitArtifact, BadValues) {
@@ -401,7 +461,8 @@ TEST(LimitArtifact, DescribeGivesADistinctSentenceForEachResult) {
                           ArmCheck::rate_mismatch,
                           ArmCheck::unstable_at_nominal,
                           ArmCheck::compensation_mismatch,
-                          ArmCheck::actuator_mismatch};
+                          ArmCheck::actuator_mismatch,
+                          ArmCheck::actuator_count_mismatch};
   for (std::size_t i = 0; i < std::size(all); ++i) {
     const char* text = rths::limit::describe(all[i]);
     CHECK_TRUE(text != nullptr);

@@ -533,8 +533,41 @@ TEST(LimitFile, AFormatTwoOrOneFileIsRefusedWithHowToRegenerateIt) {
                message.c_str());
     CHECK_TEXT(contains(message, "Regenerate the file from its model with rths-analyze limit"), message.c_str());
   }
+  {
+    // Format 3 (0.2.0) had no thresholds per actuator.
+    nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
+    j["format_version"] = 3;
+    j.erase("actuator_tau_s");
+    const std::string message = limit_error([&] { rths::analysis::parse_limit_text(j.dump(), "limit file 'v3.json'"); });
+    CHECK_TEXT(contains(message, "limit file 'v3.json': format_version 3 (written by rths 0.2.0) is no longer read"), message.c_str());
+    CHECK_TEXT(contains(message, "Regenerate the file from its model with rths-analyze limit"), message.c_str());
+  }
   nlohmann::json j = rths::analysis::limit_to_json(valid_artifact(), nullptr);
-  j["format_version"] = 4;
+  j["format_version"] = 5;
   const std::string message = limit_error([&] { rths::analysis::limit_from_json(j); });
-  CHECK_TEXT(contains(message, "key 'format_version' is 4: this tool reads format 3"), message.c_str());
+  CHECK_TEXT(contains(message, "key 'format_version' is 5: this tool reads format 4"), message.c_str());
+}
+
+// A threshold per actuator: written, read back and sealed as it was; a bad list refused by name.
+TEST(LimitFile, PerActuatorThresholdsRoundTrip) {
+  LimitArtifact a = valid_artifact();
+  a.method = rths::limit::Method::discrete_exact;
+  a.pade_order = 0;
+  a.actuator_count = 2;
+  a.actuator_tau_s[0] = a.tau_cr_s;
+  a.actuator_tau_s[1] = 2.5 * a.tau_cr_s;
+  rths::limit::seal(a);
+  const nlohmann::json j = rths::analysis::limit_to_json(a, nullptr);
+  CHECK_EQUAL(2u, j["actuator_tau_s"].size());
+  const LimitArtifact b = rths::analysis::limit_from_json(j);
+  CHECK_EQUAL(2, b.actuator_count);
+  CHECK_TRUE(bits(b.actuator_tau_s[1]) == bits(a.actuator_tau_s[1]));
+  CHECK_TRUE(b.integrity_sha256 == a.integrity_sha256 && rths::limit::compute_integrity(b) == b.integrity_sha256);
+  CHECK_EQUAL(0u, rths::analysis::limit_to_json(valid_artifact(), nullptr)["actuator_tau_s"].size());
+  for (const char* bad : {R"("0.004")", R"([0.004, "x"])", R"([1, 2, 3, 4, 5])"}) {
+    nlohmann::json k = j;
+    k["actuator_tau_s"] = nlohmann::json::parse(bad);
+    const std::string message = limit_error([&] { rths::analysis::limit_from_json(k); });
+    CHECK_TEXT(contains(message, "actuator_tau_s"), message.c_str());
+  }
 }

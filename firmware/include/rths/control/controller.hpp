@@ -118,6 +118,7 @@ template <int N, int R, typename Scalar, int HistoryCapacity = 256>
 class Controller {
   static_assert(N >= 1, "the numerical substructure needs at least one floor");
   static_assert(R >= 1 && R <= N, "1..N actuators: each drives an interface DOF of the numerical substructure");
+  static_assert(R <= limit::kMaxActuators, "a limit artifact holds thresholds for at most kMaxActuators actuators");
   static_assert(HistoryCapacity >= 4, "the delay estimators need at least 4 samples (and tau_max / dt + 3)");
 
  public:
@@ -186,10 +187,11 @@ class Controller {
       if (last_arm_check_ != limit::ArmCheck::ok) return ArmStatus::artifact_rejected;
       const double lag = model::low_frequency_lag_s(cfg_.actuator);
       // The estimates are clamped to tau_max: below the edge the interlock could never trip.
-      if (cfg_.interlock && (cfg_.residual_estimator.tau_max_s <= artifact->trip_threshold_s() ||
-                             cfg_.actuator_estimator.tau_max_s <= artifact->trip_threshold_s() + lag))
+      double highest = artifact->trip_threshold_s();
+      for (int j = 0; j < R; ++j) highest = std::max(highest, artifact->trip_threshold_s(j));
+      if (cfg_.interlock && (cfg_.residual_estimator.tau_max_s <= highest || cfg_.actuator_estimator.tau_max_s <= highest + lag))
         return ArmStatus::estimator_short;
-      delay_interlock_.arm(artifact->trip_threshold_s());
+      delay_interlock_.arm(*artifact);
       delay_band_.arm(*artifact, lag);
       energy_.tune(artifact->omega_cr_rad_s);
       // From where the limit expects the delay: a band whose lower edge is above zero would
@@ -303,6 +305,9 @@ class Controller {
   // The energy indicator: band-limited at the limit's omega_cr once armed with one.
   const EnergyIndicator<N, R>& energy_indicator() const { return energy_; }
   double trip_threshold_s() const { return delay_interlock_.threshold_s(); }
+  // Actuator i's residual-delay trip threshold (the one threshold without per-actuator ones).
+  // Precondition: 0 <= i < R.
+  double trip_threshold_s(int i) const { return RTHS_EXPECT(i >= 0 && i < R) ? delay_interlock_.threshold_s(i) : 0.0; }
   // The last command sent (the ramp included) and the envelope it was checked against.
   const CommandEnvelope<R>& envelope() const { return envelope_; }
   const Sub& substructure() const { return sub_; }
@@ -312,7 +317,7 @@ class Controller {
     return limit::loop_rates(cfg_.substeps, cfg_.command_order, cfg_.target_latency_ticks);
   }
   // The whole loop as the limit artifact must certify it: rates, compensation, actuator.
-  limit::LoopSetup loop_setup() const { return {loop_rates(), compensation_of(cfg_), cfg_.actuator}; }
+  limit::LoopSetup loop_setup() const { return {loop_rates(), compensation_of(cfg_), cfg_.actuator, R}; }
   VecR last_target() const { return last_target_; }
   BuildResult build_result() const { return build_result_; }
   // Which story broke the partition rule when build_result() is not_runnable (model::describe).
@@ -473,9 +478,11 @@ class Controller {
   }
 
   void monitor_interlock() {
-    if (delay_interlock_.update(residual_delay_s())) return trip(TripReason::delay_limit);
+    bool any_exceeded = false;
+    for (int j = 0; j < R; ++j) any_exceeded = any_exceeded || delay_interlock_.exceeded(j, residual_est_[j].estimate_s());
+    if (delay_interlock_.update_any(any_exceeded)) return trip(TripReason::delay_limit);
     bool all_hold = true;
-    for (const auto& e : actuator_est_) all_hold = all_hold && delay_band_.holds(e.estimate_s());
+    for (int j = 0; j < R; ++j) all_hold = all_hold && delay_band_.holds(j, actuator_est_[j].estimate_s());
     if (delay_band_.update(all_hold)) return trip(TripReason::delay_limit);
     if (energy_.tripped()) return trip(TripReason::energy_injection);
   }

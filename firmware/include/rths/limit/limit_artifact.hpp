@@ -12,23 +12,27 @@
 // (integrity digest), holds values that make no sense, is unstable at its own nominal delay, or
 // was computed for another loop than the controller runs. While running, the controller trips
 // when its estimate of the actuator delay leaves the intervals (shrunk by the margin), and when the
-// residual loop delay reaches trip_threshold_s(). The artifact is a plain aggregate so a generated
+// residual loop delay reaches trip_threshold_s(). With several actuators whose delays differ, the
+// artifact may instead hold a threshold per actuator (actuator_count > 0): the corner of the
+// largest box of delays inside the stable region (rths-analyze region), each actuator's delay
+// estimates checked against its own edge less the margin. The artifact is a plain aggregate so a generated
 // header can hold it as
 //   inline constexpr rths::limit::LimitArtifact kLimitArtifact = {...};
 //
 // Integrity encoding (input of compute_integrity), little-endian, no padding:
-//   ASCII "rths-limit-v3" (13 bytes, no terminator)
+//   ASCII "rths-limit-v4" (13 bytes, no terminator)
 //   format_version u32 | tool_version 16 bytes as stored | method u8 | pade_order u8 |
 //   critical_mode u16 | story_count u32 | tau_cr_s, omega_cr_rad_s, margin_s, dt_s, lambda as
 //   u64 IEEE-754 binary64 bit patterns | substeps u16 | command_order u8 |
 //   target_latency_ticks u8 | compensation mode u8 | compensation order u32 |
 //   compensated_delay_s f64 | actuator dynamics u8 | time_constant_s, natural_frequency_hz,
 //   damping_ratio f64 | nominal_delay_s f64 | interval_count u8 | kMaxStableIntervals x (lo, hi) f64 |
-//   model_sha256 32 bytes
-// i.e. every field in declaration order except integrity_sha256 itself (292 bytes in all).
+//   actuator_count u8 | kMaxActuators x actuator_tau_s f64 | model_sha256 32 bytes
+// i.e. every field in declaration order except integrity_sha256 itself (325 bytes in all).
 // Version 1 (0.1.0, before the multi-rate loop) had no rate fields, version 2 (0.1.0) no compensation, actuator
-// or intervals; this firmware refuses both as bad_format_version (regenerate them with
-// rths-analyze limit). Changing this layout requires a new tag and a new kFormatVersion.
+// or intervals, version 3 (0.2.0) no per-actuator thresholds; this firmware refuses them as
+// bad_format_version (regenerate them with rths-analyze limit). Changing this layout requires a new
+// tag and a new kFormatVersion.
 
 #include <array>
 #include <cstdint>
@@ -39,7 +43,7 @@
 
 namespace rths::limit {
 
-inline constexpr std::uint32_t kFormatVersion = 3;
+inline constexpr std::uint32_t kFormatVersion = 4;
 
 // Which method gave the intervals. multi_rate_lifted: the lifted (one integration step) model of
 // the multi-rate loop (docs/theory.md §8); rig_loop: the loop as the rig runs it, with its
@@ -81,6 +85,9 @@ inline constexpr std::uint8_t kMaxPadeOrder = 6;
 // Stable intervals an artifact holds at most (the analysis keeps those nearest the nominal delay).
 inline constexpr int kMaxStableIntervals = 8;
 
+// Actuators an artifact can hold a threshold each for.
+inline constexpr int kMaxActuators = 4;
+
 // A stable interval of the actuator's pure delay: stable for lo_s < tau < hi_s (lo_s = 0: from
 // no delay).
 struct DelayInterval {
@@ -93,6 +100,7 @@ struct LoopSetup {
   LoopRates rates{};
   model::Compensation compensation{};
   model::Actuator actuator{};
+  int actuators = 0;  // the controller's actuator count (0: not checked)
 };
 
 struct LimitArtifact {
@@ -115,11 +123,22 @@ struct LimitArtifact {
   double nominal_delay_s;              // the actuator delay the test expects: in the operating interval
   std::uint8_t interval_count;         // 1..kMaxStableIntervals
   std::array<DelayInterval, kMaxStableIntervals> stable_intervals;  // ascending, disjoint; unused ones {0, 0}
+  // 0: every actuator is held to the intervals and tau_cr_s. R >= 2: a threshold per actuator,
+  // actuator j's delay stable below actuator_tau_s[j] (the box's corner; tau_cr_s is the
+  // smallest of them). Unused entries 0.
+  std::uint8_t actuator_count;
+  std::array<double, kMaxActuators> actuator_tau_s;
   crypto::Sha256Digest model_sha256;   // model::model_hash of the stories
   crypto::Sha256Digest integrity_sha256;  // SHA-256 of the canonical encoding of all fields above
 
   // The residual-delay trip (as before format 3) and the operating interval's upper trip.
   constexpr double trip_threshold_s() const { return tau_cr_s - margin_s; }
+  constexpr bool per_actuator() const { return actuator_count > 0; }
+  // Actuator j's edge less the margin (trip_threshold_s() without per-actuator thresholds).
+  // Precondition: 0 <= j < kMaxActuators.
+  constexpr double trip_threshold_s(int j) const {
+    return (per_actuator() ? actuator_tau_s[static_cast<std::size_t>(j)] : tau_cr_s) - margin_s;
+  }
   constexpr LoopRates rates() const { return {substeps, command_order, target_latency_ticks}; }
   constexpr LoopSetup setup() const { return {rates(), compensation, actuator}; }
 };
@@ -158,6 +177,7 @@ enum class ArmCheck : std::uint8_t {
   unstable_at_nominal,
   compensation_mismatch,
   actuator_mismatch,
+  actuator_count_mismatch,
 };
 
 // One sentence for operators and logs. Never null; static storage.
@@ -177,7 +197,9 @@ const char* describe(ArmCheck result);
 //      the dynamics is not none; interval_count 1..kMaxStableIntervals, the intervals ascending
 //      and disjoint with 0 <= lo < hi, the unused ones {0, 0}; the methods other than rig_loop
 //      hold the one interval {0, tau_cr_s} and nominal 0; 0 <= nominal_delay_s and tau_cr_s is
-//      the upper edge of an interval                           else bad_values
+//      the upper edge of an interval; actuator_count 0 (every actuator_tau_s 0) or
+//      2..kMaxActuators with method discrete_exact, margin_s < actuator_tau_s[j] for the used
+//      ones, tau_cr_s their smallest, the unused 0            else bad_values
 //   4. interval_holding(artifact, nominal_delay_s) >= 0 and that interval's upper edge is
 //      tau_cr_s                                                else unstable_at_nominal
 //   5. model_sha256 == model_hash (of the stories the controller runs)
@@ -189,6 +211,7 @@ const char* describe(ArmCheck result);
 //   9. model::same_compensation(artifact.compensation, setup.compensation)
 //                                                              else compensation_mismatch
 //  10. model::same_dynamics(artifact.actuator, setup.actuator) else actuator_mismatch
+//  11. actuator_count 0, or setup.actuators 0 or equal to it    else actuator_count_mismatch
 // Integrity comes before the value checks so a corrupt artifact is reported as corrupt rather
 // than as nonsense. Cost: one compute_integrity; no allocation.
 ArmCheck check_for_arming(const LimitArtifact& artifact, const crypto::Sha256Digest& model_hash,
