@@ -9,6 +9,7 @@
 
 #include "methods.hpp"
 #include "plot.hpp"
+#include "rths/limit/limit_artifact.hpp"
 
 namespace rths::analysis {
 namespace {
@@ -131,6 +132,25 @@ void k_range(double th0, double th1, double w0, double w1, double rho_max, long&
   kmin = static_cast<long>(std::ceil(-std::max(th0, th1) / kTwoPi - 1e-12));
   kmax = static_cast<long>(std::floor((rho_max * std::max(w0, w1) - std::min(th0, th1)) / kTwoPi));
 }
+
+// (theta1, theta2) of one branch for det = A + B h1 + C h2 + D h1 h2 = 0 with |h1| = |h2| = 1,
+// as phase_pair() for G's (a, b, c) = (B, C, D) / A; false when there is none.
+bool phase_pair_of(cd A, cd B, cd C, cd D, int branch, double& theta1, double& theta2) {
+  if (std::abs(A) == 0.0) return false;
+  const cd a = B / A, b = C / A, c = D / A;
+  const cd v = a - c * std::conj(b);
+  const double K = 1.0 + std::norm(a) - std::norm(b) - std::norm(c), av = std::abs(v);
+  if (!(av > 0.0) || std::abs(K) > 2.0 * av) return false;
+  const double spread = std::acos(std::clamp(-K / (2.0 * av), -1.0, 1.0));
+  theta1 = std::remainder(std::arg(v) + (branch == 0 ? spread : -spread), kTwoPi);
+  const cd h1 = std::polar(1.0, -theta1);
+  const cd den = b + h1 * c;
+  if (std::abs(den) == 0.0) return false;
+  theta2 = -std::arg(-(1.0 + h1 * a) / den);
+  return true;
+}
+
+double wrapped(double theta) { return theta - kTwoPi * std::floor(theta / kTwoPi); }
 
 void check_two_interfaces(const FrameMatrices& f) {
   if (f.interfaces() != 2)
@@ -391,6 +411,197 @@ DelayRegion delay_region(const FrameModel& model, const DelayModel& method, doub
   for (const Eigen::Vector2d& d : directions)
     if (const auto b = largest_box(L, r.curves, d)) r.boxes.push_back(*b);
   return r;
+}
+
+std::optional<BoxAlong> largest_box_along(const LoopModel& L, const Eigen::VectorXd& d, int frequencies, int phase_steps) {
+  const int r = L.interfaces();
+  const int others = r - 2;
+  double lo = 0.0, hi = 0.0;
+  frequency_band(L, lo, hi);
+  const int n = std::max(frequencies, 64);
+  const int P = std::max(phase_steps, 4);
+  long combos = 1;
+  for (int k = 0; k < others; ++k) combos *= P;
+  // t at (w, fixed phases): both branches, the wrapped phases; infinity without a crossing.
+  Eigen::MatrixXcd Hd(r, r);
+  auto t_at = [&](double w, const Eigen::VectorXd& fixed, const Eigen::MatrixXcd& G) {
+    // det(I + H G) with h1, h2 in {0, 1}: the affine coefficients.
+    auto det_with = [&](cd h1, cd h2) {
+      Hd = Eigen::MatrixXcd::Identity(r, r);
+      const cd hs[2] = {h1, h2};
+      for (int j = 0; j < r; ++j) {
+        const cd h = j < 2 ? hs[j] : std::polar(1.0, -fixed(j - 2));
+        Hd.row(j) += h * G.row(j);
+      }
+      return Hd.determinant();
+    };
+    const cd A = det_with(0.0, 0.0), B = det_with(1.0, 0.0) - A, C = det_with(0.0, 1.0) - A;
+    const cd D = det_with(1.0, 1.0) - A - B - C;
+    double best = std::numeric_limits<double>::infinity();
+    for (int branch = 0; branch < 2; ++branch) {
+      double t1 = 0.0, t2 = 0.0;
+      if (!phase_pair_of(A, B, C, D, branch, t1, t2)) continue;
+      double t = std::max(wrapped(t1) / (w * d(0)), wrapped(t2) / (w * d(1)));
+      for (int j = 0; j < others; ++j) t = std::max(t, fixed(j) / (w * d(j + 2)));
+      best = std::min(best, t);
+    }
+    return best;
+  };
+  Eigen::VectorXd fixed(others), best_fixed(others);
+  double best_t = std::numeric_limits<double>::infinity(), best_w = 0.0;
+  int best_i = -1;
+  auto grid_w = [&](int i) { return lo * std::pow(hi / lo, static_cast<double>(i) / (n - 1)); };
+  auto fixed_of = [&](long c, Eigen::VectorXd& out) {
+    long rest = c;
+    for (int k = 0; k < others; ++k) out(k) = kTwoPi * static_cast<double>(rest % P) / P, rest /= P;
+  };
+  // Whether the phases fixed leave a crossing at w; t there (infinity when none).
+  auto t_fresh = [&](double w, const Eigen::VectorXd& ph) {
+    return t_at(w, ph, local_interface_transfer(L, local_boundary_point(L, w)));
+  };
+  // Near an end of the crossing set the phases change like sqrt(w - w_end) and the smallest t is
+  // often at the end itself, between two grid points: each end is found by bisection.
+  std::vector<char> was_inside(static_cast<std::size_t>(combos), 0);
+  for (int i = 0; i < n; ++i) {
+    const double w = grid_w(i);
+    const Eigen::MatrixXcd G = local_interface_transfer(L, local_boundary_point(L, w));
+    for (long c = 0; c < combos; ++c) {
+      fixed_of(c, fixed);
+      const double t = t_at(w, fixed, G);
+      const bool in = std::isfinite(t);
+      if (t < best_t) best_t = t, best_w = w, best_fixed = fixed, best_i = i;
+      if (i > 0 && in != static_cast<bool>(was_inside[static_cast<std::size_t>(c)])) {
+        double a = grid_w(i - 1), b = w;  // outside at one end, inside at the other
+        if (!in) std::swap(a, b);
+        for (int it = 0; it < 60 && std::abs(b - a) > 1e-14 * b; ++it) {
+          const double mid = 0.5 * (a + b);
+          (std::isfinite(t_fresh(mid, fixed)) ? b : a) = mid;
+        }
+        const double te = t_fresh(b, fixed);
+        if (te < best_t) best_t = te, best_w = b, best_fixed = fixed, best_i = i;
+      }
+      was_inside[static_cast<std::size_t>(c)] = in;
+    }
+  }
+  if (best_i < 0) return std::nullopt;
+  // Zoom: the frequency between the neighbouring grid points, each fixed phase within a step.
+  double w_lo = lo * std::pow(hi / lo, static_cast<double>(std::max(best_i - 1, 0)) / (n - 1));
+  double w_hi = lo * std::pow(hi / lo, static_cast<double>(std::min(best_i + 1, n - 1)) / (n - 1));
+  double span = kTwoPi / P;
+  for (int level = 0; level < 10; ++level) {
+    const int m = 12;
+    const Eigen::VectorXd centre = best_fixed;
+    const double c_w = best_w;
+    long zoom = 1;
+    for (int k = 0; k < others; ++k) zoom *= (m + 1);
+    // Evenly, and clustered (quadratically) at both ends, where an end of the crossing set may
+    // lie and the phases change like a square root.
+    for (int iw = 0; iw <= 3 * m; ++iw) {
+      const double x = static_cast<double>(iw % (m + 1)) / m;
+      const double u = iw <= m ? x : iw <= 2 * m + 1 ? x * x : 1.0 - x * x;
+      const double w = w_lo + (w_hi - w_lo) * u;
+      const Eigen::MatrixXcd G = local_interface_transfer(L, local_boundary_point(L, w));
+      for (long c = 0; c < zoom; ++c) {
+        long rest = c;
+        for (int k = 0; k < others; ++k) {
+          fixed(k) = std::clamp(centre(k) + span * (static_cast<double>(rest % (m + 1)) / m - 0.5), 0.0, kTwoPi);
+          rest /= (m + 1);
+        }
+        const double t = t_at(w, fixed, G);
+        if (t < best_t) best_t = t, best_w = w, best_fixed = fixed;
+      }
+    }
+    const double step_w = (w_hi - w_lo) / m;
+    w_lo = std::max(lo, c_w - step_w);
+    w_hi = std::min(hi, c_w + step_w);
+    if (best_w != c_w) w_lo = std::max(lo, best_w - step_w), w_hi = std::min(hi, best_w + step_w);
+    span *= 2.0 / m;
+  }
+  return BoxAlong{d, best_t * d, best_w};
+}
+
+ActuatorBoxes actuator_boxes(const FrameModel& model, const DelayModel& method, double lambda, const std::vector<Eigen::VectorXd>& directions) {
+  if (method.kind != DelayKind::exact)
+    throw std::invalid_argument("region is traced for the exact delay (--method continuous-exact or discrete-exact), not " +
+                                method.method_name());
+  const FrameMatrices f = assemble_frame(model.stories);
+  const int r = f.interfaces();
+  if (r < 3) throw std::invalid_argument(std::string("actuator_boxes is for three or more actuators; this frame has ") + std::to_string(r));
+  if (r > limit::kMaxActuators)
+    throw std::invalid_argument(std::string("region takes at most ") + std::to_string(limit::kMaxActuators) + " actuators; this frame has " + std::to_string(r));
+  for (const Eigen::VectorXd& d : directions)
+    if (d.size() != r || !(d.minCoeff() > 0.0) || !d.allFinite())
+      throw std::invalid_argument(std::string("--direction must be ") + std::to_string(r) + " positive numbers D1,...,D" + std::to_string(r) +
+                                  " for this frame's " + std::to_string(r) + " actuators");
+  ActuatorBoxes b;
+  b.method = method;
+  for (int s : f.interface_stories) b.interface_stories.push_back(s + 1);
+  const LoopModel L = loop_for(f, method, lambda);
+  if (!undelayed_stable(L)) throw std::invalid_argument("the loop is unstable without delay: it has no stable region of delays");
+  b.equal = critical_delay(f, method, lambda);
+  for (int j = 0; j < r; ++j) {
+    // Every other actuator undelayed, from the highest index down (the columns shift).
+    FrameMatrices one = f;
+    for (int k = r - 1; k >= 0; --k)
+      if (k != j) one = with_interface_undelayed(one, k);
+    b.alone.push_back(critical_delay(one, method, lambda));
+  }
+  b.phase_steps = r == 3 ? 360 : 72;
+  for (const Eigen::VectorXd& d : directions)
+    if (const auto box = largest_box_along(L, d, 4000, b.phase_steps)) b.boxes.push_back(*box);
+  return b;
+}
+
+nlohmann::json boxes_document(const FrameModel& model, const ActuatorBoxes& b) {
+  nlohmann::json j = provenance_json("rths-analyze", &model);
+  j["method"] = b.method.method_name();
+  j["dt_s"] = b.method.domain == Domain::discrete ? nlohmann::json(b.method.dt_s) : nlohmann::json(nullptr);
+  nlohmann::json acts = nlohmann::json::array();
+  for (std::size_t i = 0; i < b.alone.size(); ++i)
+    acts.push_back({{"actuator", i + 1},
+                    {"interface_story", b.interface_stories[i]},
+                    {"tau_cr_alone_s", b.alone[i].found ? nlohmann::json(b.alone[i].tau_cr_s) : nlohmann::json(nullptr)},
+                    {"omega_cr_alone_rad_s", b.alone[i].found ? nlohmann::json(b.alone[i].omega_cr_rad_s) : nlohmann::json(nullptr)}});
+  j["actuators"] = acts;
+  j["equal_delays"] = result_to_json(b.equal);
+  j["phase_steps"] = b.phase_steps;
+  nlohmann::json boxes = nlohmann::json::array();
+  for (const BoxAlong& x : b.boxes)
+    boxes.push_back({{"direction", std::vector<double>(x.direction.data(), x.direction.data() + x.direction.size())},
+                     {"tau_s", std::vector<double>(x.corner_s.data(), x.corner_s.data() + x.corner_s.size())},
+                     {"omega_rad_s", x.omega_rad_s}});
+  j["boxes"] = boxes;
+  return j;
+}
+
+std::string boxes_table(const FrameModel& model, const ActuatorBoxes& b) {
+  std::ostringstream out;
+  char line[256];
+  out << model.name << ": the largest boxes of " << b.alone.size() << " actuators' delays (" << b.method.method_name()
+      << "; the other phases sampled " << b.phase_steps << " per turn)\n";
+  for (std::size_t i = 0; i < b.alone.size(); ++i) {
+    if (b.alone[i].found)
+      std::snprintf(line, sizeof line, "  actuator %zu (story %d) alone, the others undelayed: tau_cr %.4f ms at %.3f rad/s\n", i + 1,
+                    b.interface_stories[i], b.alone[i].tau_cr_s * 1e3, b.alone[i].omega_cr_rad_s);
+    else
+      std::snprintf(line, sizeof line, "  actuator %zu (story %d) alone: %s\n", i + 1, b.interface_stories[i], b.alone[i].reason.c_str());
+    out << line;
+  }
+  if (b.equal.found) {
+    std::snprintf(line, sizeof line, "  all delays equal: tau_cr %.4f ms at %.3f rad/s\n", b.equal.tau_cr_s * 1e3, b.equal.omega_cr_rad_s);
+    out << line;
+  }
+  for (const BoxAlong& x : b.boxes) {
+    std::string dir, corner;
+    for (Eigen::Index j = 0; j < x.direction.size(); ++j) {
+      dir += std::string(j ? ", " : "") + gp_number(x.direction(j), 6);
+      corner += std::string(j ? ", " : "") + gp_number(x.corner_s(j) * 1e3, 6);
+    }
+    std::snprintf(line, sizeof line, "  largest box along (%s): each delay below (%s) ms (stopped at %.3f rad/s)\n", dir.c_str(), corner.c_str(),
+                  x.omega_rad_s);
+    out << line;
+  }
+  return out.str();
 }
 
 nlohmann::json region_document(const FrameModel& model, const DelayRegion& r) {

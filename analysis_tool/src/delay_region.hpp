@@ -92,6 +92,36 @@ std::vector<CrossingCurve> crossing_curves(const LoopModel& L, int frequencies, 
 std::optional<RegionBox> largest_box(const LoopModel& L, const std::vector<CrossingCurve>& curves,
                                      const Eigen::Vector2d& direction);
 
+// More than two actuators: no curve to trace, but the largest box [0, t d] of delays along d
+// (each d_j > 0), by the same rule as largest_box(). det(I + H G) is affine in h1 and in h2 once
+// the other actuators' phases are fixed: A + B h1 + C h2 + D h1 h2, so (theta1, theta2) follow
+// from them as for two actuators (a = B/A, b = C/A, c = D/A). The phases of actuators 3..r are
+// sampled, `phase_steps` per 2 pi each, on the log grid of `frequencies` points, and the smallest
+// max_j theta_j / (w d_j) is then refined on finer grids around it. It is a sampled minimum: a
+// crossing point between samples can stop the box up to one phase step earlier (the margin
+// covers it; docs/cli.md). Precondition: L.interfaces() >= 2 and d.size() == L.interfaces().
+struct BoxAlong {
+  Eigen::VectorXd direction, corner_s;
+  double omega_rad_s = 0.0;
+};
+std::optional<BoxAlong> largest_box_along(const LoopModel& L, const Eigen::VectorXd& direction, int frequencies, int phase_steps);
+
+struct ActuatorBoxes {
+  DelayModel method;
+  std::vector<int> interface_stories;      // 1-based
+  std::vector<CriticalDelayResult> alone;  // per actuator: tau_cr with every other undelayed
+  CriticalDelayResult equal;               // all delays equal
+  int phase_steps = 0;
+  std::vector<BoxAlong> boxes;
+};
+// The boxes of a frame with three or more actuators (and the single-actuator and equal-delay
+// tau_cr beside them). Throws std::invalid_argument as delay_region() for the method, the frame
+// unstable without delay, fewer than three actuators, or a direction of the wrong size or sign.
+ActuatorBoxes actuator_boxes(const FrameModel& model, const DelayModel& method, double lambda,
+                             const std::vector<Eigen::VectorXd>& directions);
+nlohmann::json boxes_document(const FrameModel& model, const ActuatorBoxes& b);
+std::string boxes_table(const FrameModel& model, const ActuatorBoxes& b);
+
 // The region of `model` for one exact method (continuous-exact or discrete-exact). Throws
 // std::invalid_argument for a frame without exactly two interface stories, a Pade method, a
 // frame unstable without delay, or a bad direction.

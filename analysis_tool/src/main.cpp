@@ -22,6 +22,7 @@
 #include "locus.hpp"
 #include "methods.hpp"
 #include "delay_region.hpp"
+#include "rths/model/partition.hpp"
 #include "partitions.hpp"
 #include "uncertainty.hpp"
 #include "model_file.hpp"
@@ -596,6 +597,37 @@ int run(int argc, char** argv) {
     if (name != "continuous-exact" && name != "discrete-exact")
       throw BadInput("--method must be continuous-exact or discrete-exact for region (got " + name + "): the region is of the exact delays");
     const DelayModel dm = select_methods(name, 1, effective_dt(m, dt)).front();
+    const int actuators = static_cast<int>(rths::model::interface_count(m.stories.data(), m.stories.size()));
+    if (actuators >= 3) {
+      // No curve to trace: the largest boxes along the directions (one number per actuator).
+      if (reg->count("--rays") > 0 || reg->count("--tau-max-s") > 0)
+        throw BadInput("--rays and --tau-max-s trace the boundary of two actuators' region; this frame has " + std::to_string(actuators));
+      std::vector<Eigen::VectorXd> dirs;
+      for (const std::string& d : region_directions) {
+        std::vector<double> v;
+        std::size_t start = 0;
+        for (;;) {
+          const std::size_t comma = d.find(',', start);
+          const std::string item = d.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+          char* end = nullptr;
+          const double x = std::strtod(item.c_str(), &end);
+          if (item.empty() || *end != '\0' || !(x > 0.0) || !std::isfinite(x)) v.clear(), start = std::string::npos;
+          else v.push_back(x);
+          if (comma == std::string::npos || start == std::string::npos) break;
+          start = comma + 1;
+        }
+        if (static_cast<int>(v.size()) != actuators)
+          throw BadInput("--direction must be " + std::to_string(actuators) + " positive numbers D1,...,D" + std::to_string(actuators) +
+                         ", one per actuator (got '" + d + "')");
+        dirs.push_back(Eigen::Map<const Eigen::VectorXd>(v.data(), actuators));
+      }
+      if (dirs.empty()) dirs.push_back(Eigen::VectorXd::Ones(actuators));
+      const ActuatorBoxes b = actuator_boxes(m, dm, m.integration.lambda, dirs);
+      if (!region_out.empty()) write_or_fail(region_out, OutputFiles{{"region.json", boxes_document(m, b).dump(2) + "\n"}});
+      if (json) std::cout << boxes_document(m, b).dump(2) << "\n";
+      else std::cout << boxes_table(m, b);
+      return kOk;
+    }
     std::vector<Eigen::Vector2d> directions;
     for (const std::string& d : region_directions.empty() ? std::vector<std::string>{"1,1"} : region_directions) {
       const Eigen::Vector2d v = parse_direction(d);

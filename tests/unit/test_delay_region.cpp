@@ -157,6 +157,12 @@ TEST(DelayRegion, RefusesWhatItCannotTrace) {
 TEST(DelayRegion, CommandLineWritesTheBoundaryAndRefusesByName) {
   rths::test::TempDir dir("rths_region");
   const std::string model = rths::test::source_path("examples/two_columns.toml");
+  const std::string three = rths::test::source_path("examples/three_columns.toml");
+  const auto boxes = rths::test::run_program({rths::test::kAnalyzeExe, "region", three, "--direction", "1,3,2", "--json"});
+  CHECK_EQUAL(0, boxes.code);
+  const nlohmann::json jb = nlohmann::json::parse(boxes.out);
+  CHECK_EQUAL(3u, jb["boxes"][0]["tau_s"].size());
+  CHECK_TRUE(std::abs(jb["boxes"][0]["tau_s"][1].get<double>() / jb["boxes"][0]["tau_s"][0].get<double>() - 3.0) < 1e-12);
   const auto ok = rths::test::run_program({rths::test::kAnalyzeExe, "region", model, "--json", "--out", dir.file("out")});
   CHECK_EQUAL(0, ok.code);
   const nlohmann::json j = nlohmann::json::parse(ok.out);
@@ -177,6 +183,9 @@ TEST(DelayRegion, CommandLineWritesTheBoundaryAndRefusesByName) {
       {{"region", model, "--direction", "1,-2"}, "--direction"},
       {{"region", model, "--rays", "2"}, "--rays"},
       {{"region", model, "--tau-max-s", "-1"}, "--tau-max-s"},
+      {{"region", three, "--direction", "1,1"}, "--direction must be 3 positive numbers"},
+      {{"region", three, "--direction", "1,1,-1"}, "--direction must be 3 positive numbers"},
+      {{"region", three, "--rays", "100"}, "--rays and --tau-max-s"},
   };
   for (const Bad& b : bad) {
     std::vector<std::string> args = {rths::test::kAnalyzeExe};
@@ -185,5 +194,38 @@ TEST(DelayRegion, CommandLineWritesTheBoundaryAndRefusesByName) {
     CHECK_EQUAL_TEXT(2, r.code, rths::test::describe(r).c_str());
     STRCMP_CONTAINS(b.names, r.err.c_str());
     STRCMP_EQUAL("", r.out.c_str());
+  }
+}
+
+// Three tested columns: the sampled box against the exact two-actuator one, and the single-actuator
+// tau_cr against frames with the other columns computed.
+TEST(DelayRegion, ThreeActuatorsBoxes) {
+  const std::vector<rths::model::Story> stories = rths::test::shear_frame({0, 2, 4}, 5, {0, 2, 4});
+  const FrameModel m = model_of(stories);
+  const DelayModel method = exact_methods()[1];
+  Eigen::VectorXd cube = Eigen::VectorXd::Ones(3), flat(3);
+  flat << 1.0, 1.0, 1e-6;  // actuator 3's delay kept at ~0: the box is two actuators' with it undelayed
+  const ActuatorBoxes b = actuator_boxes(m, method, 4.0, {cube, flat});
+  CHECK_EQUAL(2, static_cast<int>(b.boxes.size()));
+  for (int j = 0; j < 3; ++j) {
+    std::vector<rths::model::Story> one = stories;
+    for (int k : {0, 2, 4})
+      if (k != 2 * j) one[static_cast<std::size_t>(k)].force_from = one[static_cast<std::size_t>(k)].mass_from = rths::model::Substructure::numerical;
+    const CriticalDelayResult alone = critical_delay(assemble_frame(one), method, 4.0);
+    CHECK_TEXT(rel(b.alone[static_cast<std::size_t>(j)].tau_cr_s, alone.tau_cr_s) < 1e-9, ("actuator " + std::to_string(j + 1)).c_str());
+  }
+  CHECK_TRUE(b.boxes[0].corner_s(0) <= b.equal.tau_cr_s * (1.0 + 1e-6));  // the diagonal holds a crossing point: no further
+  std::vector<rths::model::Story> two = stories;
+  two[4].force_from = two[4].mass_from = rths::model::Substructure::numerical;
+  const DelayRegion r2 = delay_region(model_of(two), method, 4.0, {Eigen::Vector2d(1.0, 1.0)});
+  const double exact = r2.boxes.at(0).corner_s(0), sampled = b.boxes[1].corner_s(0);
+  CHECK_TEXT(rel(sampled, exact) < 1e-6, ("sampled " + std::to_string(sampled) + " vs exact " + std::to_string(exact)).c_str());
+  try {
+    Eigen::VectorXd wrong(2);
+    wrong << 1.0, 1.0;
+    actuator_boxes(m, method, 4.0, {wrong});
+    FAIL("a direction of two numbers for three actuators was accepted");
+  } catch (const std::invalid_argument& e) {
+    STRCMP_CONTAINS("--direction must be 3 positive numbers", e.what());
   }
 }

@@ -257,6 +257,44 @@ TEST(DelayInterlock, TheBandTripsOutsideEveryIntervalLessTheMarginAfterTheLag) {
   CHECK_FALSE(d.update(false));
 }
 
+// A limit with a threshold per actuator (4 and 9 ms, margin 2 ms): each actuator is held to its own.
+TEST(DelayInterlock, EachActuatorAgainstItsOwnThreshold) {
+  rths::limit::LimitArtifact a{};
+  a.method = rths::limit::Method::discrete_exact;
+  a.tau_cr_s = 0.004;
+  a.margin_s = 0.002;
+  a.interval_count = 1;
+  a.stable_intervals[0] = {0.0, 0.004};
+  a.actuator_count = 2;
+  a.actuator_tau_s[0] = 0.004;
+  a.actuator_tau_s[1] = 0.009;
+  DelayInterlock d;
+  d.configure(0.0, kDt);
+  d.arm(a);
+  DOUBLES_EQUAL(0.002, d.threshold_s(), 1e-15);
+  DOUBLES_EQUAL(0.002, d.threshold_s(0), 1e-15);
+  DOUBLES_EQUAL(0.007, d.threshold_s(1), 1e-15);
+  CHECK_FALSE(d.exceeded(0, 0.0019));
+  CHECK_TRUE(d.exceeded(0, 0.0021));
+  CHECK_FALSE(d.exceeded(1, 0.0060));  // above actuator 1's, below its own
+  CHECK_TRUE(d.exceeded(1, 0.0071));
+  CHECK_TRUE(d.update_any(true));      // confirm 0: one tick
+  DelayBandInterlock b;
+  b.configure(0.0, kDt);
+  b.arm(a, 0.001);  // a 1 ms lag taken off each estimate
+  CHECK_TRUE(b.holds(0, 0.0029));
+  CHECK_FALSE(b.holds(0, 0.0031));
+  CHECK_TRUE(b.holds(1, 0.0069));      // 5.9 ms of pure delay: inside actuator 2's (0, 7) ms
+  CHECK_FALSE(b.holds(1, 0.0081));
+  CHECK_FALSE(b.holds(0.0069));        // the intervals alone: beyond [0, 4) ms less the margin
+  // Without per-actuator thresholds every actuator has the one.
+  a.actuator_count = 0;
+  a.actuator_tau_s = {};
+  d.arm(a);
+  DOUBLES_EQUAL(0.002, d.threshold_s(1), 1e-15);
+  CHECK_TRUE(d.exceeded(1, 0.0021));
+}
+
 TEST_GROUP(BandPass){};
 
 namespace {
