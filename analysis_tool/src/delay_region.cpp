@@ -21,10 +21,12 @@ LoopModel loop_for(const FrameMatrices& f, const DelayModel& m, double lambda) {
   return m.domain == Domain::continuous ? continuous_loop(f) : discrete_loop(f, m.dt_s, lambda);
 }
 
-// The phase pair of `branch` (0: +, 1: -) at w, each in (-pi, pi]; false outside the crossing set.
-bool phase_pair(const LoopModel& L, double omega, int branch, double& theta1, double& theta2) {
-  const Eigen::MatrixXcd G = local_interface_transfer(L, local_boundary_point(L, omega));
-  const cd a = G(0, 0), b = G(1, 1), c = G(0, 0) * G(1, 1) - G(0, 1) * G(1, 0);
+// (theta1, theta2) of one branch (0: +, 1: -) for det = A + B h1 + C h2 + D h1 h2 = 0 with
+// |h1| = |h2| = 1, each in (-pi, pi]: the formula of the header for (a, b, c) = (B, C, D) / A;
+// false when there is none.
+bool phase_pair_of(cd A, cd B, cd C, cd D, int branch, double& theta1, double& theta2) {
+  if (std::abs(A) == 0.0) return false;
+  const cd a = B / A, b = C / A, c = D / A;
   const cd v = a - c * std::conj(b);
   const double K = 1.0 + std::norm(a) - std::norm(b) - std::norm(c), av = std::abs(v);
   if (!(av > 0.0) || std::abs(K) > 2.0 * av) return false;
@@ -33,9 +35,14 @@ bool phase_pair(const LoopModel& L, double omega, int branch, double& theta1, do
   const cd h1 = std::polar(1.0, -theta1);
   const cd den = b + h1 * c;
   if (std::abs(den) == 0.0) return false;
-  const cd h2 = -(1.0 + h1 * a) / den;  // |h2| = 1 up to rounding; h2 = e^{-j theta2}
-  theta2 = -std::arg(h2);
+  theta2 = -std::arg(-(1.0 + h1 * a) / den);  // |h2| = 1 up to rounding; h2 = e^{-j theta2}
   return true;
+}
+
+// The phase pair of `branch` at w for a loop with two interfaces; false outside the crossing set.
+bool phase_pair(const LoopModel& L, double omega, int branch, double& theta1, double& theta2) {
+  const Eigen::MatrixXcd G = local_interface_transfer(L, local_boundary_point(L, omega));
+  return phase_pair_of(1.0, G(0, 0), G(1, 1), G(0, 0) * G(1, 1) - G(0, 1) * G(1, 0), branch, theta1, theta2);
 }
 
 // The multiple of 2 pi that brings `raw` nearest `near`.
@@ -131,23 +138,6 @@ void polish(const LoopModel& L, RegionPoint& p) {
 void k_range(double th0, double th1, double w0, double w1, double rho_max, long& kmin, long& kmax) {
   kmin = static_cast<long>(std::ceil(-std::max(th0, th1) / kTwoPi - 1e-12));
   kmax = static_cast<long>(std::floor((rho_max * std::max(w0, w1) - std::min(th0, th1)) / kTwoPi));
-}
-
-// (theta1, theta2) of one branch for det = A + B h1 + C h2 + D h1 h2 = 0 with |h1| = |h2| = 1,
-// as phase_pair() for G's (a, b, c) = (B, C, D) / A; false when there is none.
-bool phase_pair_of(cd A, cd B, cd C, cd D, int branch, double& theta1, double& theta2) {
-  if (std::abs(A) == 0.0) return false;
-  const cd a = B / A, b = C / A, c = D / A;
-  const cd v = a - c * std::conj(b);
-  const double K = 1.0 + std::norm(a) - std::norm(b) - std::norm(c), av = std::abs(v);
-  if (!(av > 0.0) || std::abs(K) > 2.0 * av) return false;
-  const double spread = std::acos(std::clamp(-K / (2.0 * av), -1.0, 1.0));
-  theta1 = std::remainder(std::arg(v) + (branch == 0 ? spread : -spread), kTwoPi);
-  const cd h1 = std::polar(1.0, -theta1);
-  const cd den = b + h1 * c;
-  if (std::abs(den) == 0.0) return false;
-  theta2 = -std::arg(-(1.0 + h1 * a) / den);
-  return true;
 }
 
 double wrapped(double theta) { return theta - kTwoPi * std::floor(theta / kTwoPi); }

@@ -12,14 +12,13 @@ over vcan0), in one boot.
    (growth and the end of the run) and on (the trip); each run evaluated by rths-log evaluate from
    the controller's log. The same cut record in rig emulation on the host, beside it.
 Usage: evaluation_hil.py --bin BUILD --work DIR. Writes DIR/evaluation.json and prints the tables."""
-import argparse
 import json
 import os
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from hil_common import DT, ROOT, SCALE, Checks, load_json, model_file, rig_pair, rths_analyze, run_vm  # noqa: E402
+from hil_common import DT, ROOT, SCALE, hil_args, load_json, model_file, rig_pair, rths_analyze, run_vm  # noqa: E402
 
 RECORD = os.path.join(ROOT, "data", "ground_motions", "elcentro_1940_ns_chopra.csv")
 J1_DELAYS = (0.001, 0.0025, 0.004)
@@ -74,12 +73,7 @@ def close(a, b, rel=1e-9):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--work", required=True)
-    a = ap.parse_args()
-    os.makedirs(a.work, exist_ok=True)
-    check = Checks()
+    a, check = hil_args()
     paper = os.path.join(ROOT, "examples", "paper_2dof.toml")
     paper_limit = os.path.join(a.work, "paper_limit.json")
     rths_analyze(a.bin, "limit", paper, "--dt", repr(DT), "--margin-s", "0.001", "--out", paper_limit)

@@ -144,6 +144,17 @@ def model_file(work, mass, servo_s=0.0):
     return path
 
 
+def hil_args():
+    """The drivers' arguments, --bin BUILD --work DIR (made if missing), and a fresh Checks."""
+    import argparse
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--work", required=True)
+    a = ap.parse_args()
+    os.makedirs(a.work, exist_ok=True)
+    return a, Checks()
+
+
 def rths_analyze(bin_dir, *args):
     return subprocess.run([f"{bin_dir}/analysis_tool/rths-analyze", *args], check=True, capture_output=True, text=True).stdout
 

@@ -12,14 +12,13 @@ below 4.97 ms), margin 0.3 ms. Two delay pairs, both different per actuator:
 The same two pairs in bus emulation on the host (rths-sim --mode bus, the node's 100 us sample
 lead) give the same verdicts.
 Usage: region_hil.py --bin BUILD --work DIR."""
-import argparse
 import json
 import os
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from hil_common import DT, ROOT, SCALE, Checks, load_json, rig_pair, rths_analyze, run_vm  # noqa: E402
+from hil_common import DT, ROOT, SCALE, hil_args, load_json, rig_pair, rths_analyze, run_vm  # noqa: E402
 
 MODEL = os.path.join(ROOT, "examples", "two_columns.toml")
 NODE = f"--dt {DT!r} --idle-exit-s 0.3 --stroke-limit-m 1 --force-limit-n 1e6"
@@ -27,12 +26,7 @@ POINTS = [("inside", (0.0005, 0.0035)), ("outside", (0.006, 0.0015))]
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--bin", required=True)
-    ap.add_argument("--work", required=True)
-    a = ap.parse_args()
-    os.makedirs(a.work, exist_ok=True)
-    check = Checks()
+    a, check = hil_args()
     limit = os.path.join(a.work, "limit.json")
     rths_analyze(a.bin, "limit", MODEL, "--per-actuator", "--direction", "1,3", "--margin-s", "0.0003", "--out", limit)
     lim = load_json(limit)

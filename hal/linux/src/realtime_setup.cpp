@@ -58,32 +58,26 @@ RealtimeReport RealtimeSetup::apply(const RealtimeRequest& request) {
       }
     }
   }
+  // A step that returned rc: applied, or its errno kept and the warning "WHAT failed (reason): HOW".
+  const auto step = [&](int rc, bool& applied, int& err, const char* what, const char* how) {
+    if (rc == 0) {
+      applied = true;
+      return;
+    }
+    err = errno;
+    std::snprintf(text, sizeof text, "%s failed (%s): %s", what, std::strerror(err), how);
+    append(r.warning, text);
+  };
   // Before mlockall: the mappings it locks and populates are then made of small pages.
   if (request.disable_huge_pages) {
     r.huge_pages_requested_off = true;
-    if (prctl(PR_SET_THP_DISABLE, 1, 0, 0, 0) == 0) {
-      r.huge_pages_disabled = true;
-    } else {
-      r.thp_errno = errno;
-      std::snprintf(text, sizeof text,
-                    "prctl(PR_SET_THP_DISABLE) failed (%s): khugepaged may stall the loop while it collapses pages "
-                    "(set /sys/kernel/mm/transparent_hugepage/enabled to madvise or never)",
-                    std::strerror(r.thp_errno));
-      append(r.warning, text);
-    }
+    step(prctl(PR_SET_THP_DISABLE, 1, 0, 0, 0), r.huge_pages_disabled, r.thp_errno, "prctl(PR_SET_THP_DISABLE)",
+         "khugepaged may stall the loop while it collapses pages (set /sys/kernel/mm/transparent_hugepage/enabled to "
+         "madvise or never)");
   }
-  if (request.lock_memory) {
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-      r.memory_locked = true;
-    } else {
-      r.mlock_errno = errno;
-      std::snprintf(text, sizeof text,
-                    "mlockall(MCL_CURRENT|MCL_FUTURE) failed (%s): grant CAP_IPC_LOCK or raise memlock "
-                    "(ulimit -l, /etc/security/limits.conf); pages may be faulted in during the test",
-                    std::strerror(r.mlock_errno));
-      append(r.warning, text);
-    }
-  }
+  if (request.lock_memory)
+    step(mlockall(MCL_CURRENT | MCL_FUTURE), r.memory_locked, r.mlock_errno, "mlockall(MCL_CURRENT|MCL_FUTURE)",
+         "grant CAP_IPC_LOCK or raise memlock (ulimit -l, /etc/security/limits.conf); pages may be faulted in during the test");
   return r;
 }
 
