@@ -22,6 +22,7 @@
 #include "locus.hpp"
 #include "methods.hpp"
 #include "delay_region.hpp"
+#include "number_list.hpp"
 #include "rths/model/partition.hpp"
 #include "partitions.hpp"
 #include "uncertainty.hpp"
@@ -138,22 +139,15 @@ std::string format_seconds(double s) {
   return buf;
 }
 
-// --direction D1,D2: a box's shape, two positive numbers.
-Eigen::Vector2d parse_direction(const std::string& d) {
-  const std::size_t comma = d.find(',');
-  char* end = nullptr;
-  Eigen::Vector2d v(0.0, 0.0);
-  bool ok = comma != std::string::npos;
-  if (ok) {
-    const std::string a = d.substr(0, comma), b = d.substr(comma + 1);
-    v(0) = std::strtod(a.c_str(), &end);
-    ok = !a.empty() && *end == '\0';
-    v(1) = std::strtod(b.c_str(), &end);
-    ok = ok && !b.empty() && *end == '\0';
-  }
-  if (!ok || !(v(0) > 0.0) || !(v(1) > 0.0) || !std::isfinite(v(0)) || !std::isfinite(v(1)))
-    throw BadInput("--direction must be D1,D2 with two positive numbers (got '" + d + "')");
-  return v;
+// --direction D1,...,Dn: a box's shape, one positive number per actuator.
+Eigen::VectorXd parse_direction(const std::string& d, int count) {
+  const std::optional<std::vector<double>> v = number_list(d);
+  bool ok = v && static_cast<int>(v->size()) == count;
+  for (std::size_t j = 0; ok && j < v->size(); ++j) ok = (*v)[j] > 0.0 && std::isfinite((*v)[j]);
+  if (ok) return Eigen::Map<const Eigen::VectorXd>(v->data(), count);
+  const std::string shape = count == 2 ? std::string("D1,D2") : std::string("D1,...,D") + std::to_string(count);
+  throw BadInput(std::string("--direction must be ") + std::to_string(count) + " positive numbers " + shape + ", one per actuator (got '" + d +
+                 "')");
 }
 
 void write_or_fail(const std::string& dir, const OutputFiles& files) {
@@ -503,7 +497,7 @@ int run(int argc, char** argv) {
       } else if (per_actuator) {
         if (lim->count("--percentile") > 0 || rates.substeps > 1)
           throw BadInput("--per-actuator is for the single-rate pure-delay loop (not with --percentile or --substeps)");
-        b = build_region_limit(m, effective_dt(m, dt), margin, parse_direction(limit_direction));
+        b = build_region_limit(m, effective_dt(m, dt), margin, Eigen::Vector2d(parse_direction(limit_direction, 2)));
       } else if (lim->count("--percentile") > 0) {
         if (rates.substeps > 1) throw BadInput("--percentile is for the single-rate loop's limit (not with --substeps)");
         if (!(percentile > 0.0 && percentile < 100.0)) throw BadInput("--percentile must be in (0, 100) (got " + gp_number(percentile, 6) + ")");
@@ -603,24 +597,7 @@ int run(int argc, char** argv) {
       if (reg->count("--rays") > 0 || reg->count("--tau-max-s") > 0)
         throw BadInput("--rays and --tau-max-s trace the boundary of two actuators' region; this frame has " + std::to_string(actuators));
       std::vector<Eigen::VectorXd> dirs;
-      for (const std::string& d : region_directions) {
-        std::vector<double> v;
-        std::size_t start = 0;
-        for (;;) {
-          const std::size_t comma = d.find(',', start);
-          const std::string item = d.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-          char* end = nullptr;
-          const double x = std::strtod(item.c_str(), &end);
-          if (item.empty() || *end != '\0' || !(x > 0.0) || !std::isfinite(x)) v.clear(), start = std::string::npos;
-          else v.push_back(x);
-          if (comma == std::string::npos || start == std::string::npos) break;
-          start = comma + 1;
-        }
-        if (static_cast<int>(v.size()) != actuators)
-          throw BadInput("--direction must be " + std::to_string(actuators) + " positive numbers D1,...,D" + std::to_string(actuators) +
-                         ", one per actuator (got '" + d + "')");
-        dirs.push_back(Eigen::Map<const Eigen::VectorXd>(v.data(), actuators));
-      }
+      for (const std::string& d : region_directions) dirs.push_back(parse_direction(d, actuators));
       if (dirs.empty()) dirs.push_back(Eigen::VectorXd::Ones(actuators));
       const ActuatorBoxes b = actuator_boxes(m, dm, m.integration.lambda, dirs);
       if (!region_out.empty()) write_or_fail(region_out, OutputFiles{{"region.json", boxes_document(m, b).dump(2) + "\n"}});
@@ -629,10 +606,8 @@ int run(int argc, char** argv) {
       return kOk;
     }
     std::vector<Eigen::Vector2d> directions;
-    for (const std::string& d : region_directions.empty() ? std::vector<std::string>{"1,1"} : region_directions) {
-      const Eigen::Vector2d v = parse_direction(d);
-      directions.push_back(v);
-    }
+    for (const std::string& d : region_directions.empty() ? std::vector<std::string>{"1,1"} : region_directions)
+      directions.push_back(parse_direction(d, 2));
     if (reg->count("--tau-max-s") > 0) require_in_range("--tau-max-s", region_tau_max, kRigLoopTauMaxRange);
     if (region_rays < 3 || region_rays > 100000) throw BadInput("--rays must be 3..100000 (got " + std::to_string(region_rays) + ")");
     RegionOptions ro;
