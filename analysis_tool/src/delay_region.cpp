@@ -675,7 +675,7 @@ OutputFiles region_outputs(const FrameModel& model, const DelayRegion& r) {
     const CrossingCurve& br = r.curves[b];
     for (long k1 = -2; k1 <= 40; ++k1)
       for (long k2 = -2; k2 <= 40; ++k2) {
-        bool any = false, open = false;
+        bool open = false;
         for (std::size_t i = 0; i < br.omega_rad_s.size(); ++i) {
           const double w = br.omega_rad_s[i];
           const double t1 = (br.theta1_rad[i] + kTwoPi * k1) / w, t2 = (br.theta2_rad[i] + kTwoPi * k2) / w;
@@ -686,10 +686,9 @@ OutputFiles region_outputs(const FrameModel& model, const DelayRegion& r) {
           }
           curves << b << ',' << k1 << ',' << k2 << ',' << w << ',' << t1 << ',' << t2 << "\n";
           dat << t1 * 1e3 << ' ' << t2 * 1e3 << "\n";
-          any = open = true;
+          open = true;
         }
         if (open) dat << "\n";
-        (void)any;
       }
   }
   files.emplace_back("region_curves.csv", curves.str());
